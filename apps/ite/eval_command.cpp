@@ -1,0 +1,224 @@
+// `ite eval`: evaluate hexapod controllers on the simulated robot (intact, damaged, on a slope).
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fmt/core.h>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "apps/ite/commands.hpp"
+#include "ite/core/error.hpp"
+#include "ite/core/parallel.hpp"
+#include "ite/robots/hexapod/damage.hpp"
+#include "ite/robots/hexapod/evaluator.hpp"
+#include "ite/robots/hexapod/model.hpp"
+#include "ite/robots/hexapod/params_io.hpp"
+#include "ite/sim/ode/ode_plant.hpp"
+
+namespace ite::app {
+
+namespace {
+
+namespace hx = ite::robots::hexapod;
+
+struct EvalOptions {
+  bool reference{false};
+  std::string params;
+  std::string params_file;
+  std::vector<std::string> damages;
+  double slope_deg{0.0};
+  int threads{0};
+  bool json{false};
+  bool quiet{false};
+  bool bench{false};
+  std::string variant{"map"};
+};
+
+const char* status_name(hx::TrialResult::Status s) {
+  switch (s) {
+    case hx::TrialResult::Status::kAlive:
+      return "alive";
+    case hx::TrialResult::Status::kDied:
+      return "died";
+    case hx::TrialResult::Status::kInvalid:
+      return "invalid";
+  }
+  return "?";
+}
+
+nlohmann::ordered_json to_json(int line, const hx::TrialResult& r) {
+  nlohmann::ordered_json j;
+  j["line"] = line;
+  j["alive"] = r.alive();
+  j["status"] = status_name(r.status);
+  if (r.alive()) {
+    j["fitness"] = r.fitness_m;
+    j["descriptor"] = r.duty_factors;
+    j["cell"] = r.cell;
+  } else {
+    j["fitness"] = nullptr;
+    j["descriptor"] = nullptr;
+    j["cell"] = nullptr;
+  }
+  j["reason"] = r.reason;
+  return j;
+}
+
+std::string fixed_list(const std::array<double, hx::kNumLegs>& v) {
+  std::string s;
+  for (double x : v) {
+    s += fmt::format("{}{:.2f}", s.empty() ? "" : " ", x);
+  }
+  return s;
+}
+
+std::string int_list(const std::array<int, hx::kNumLegs>& v) {
+  std::string s;
+  for (int x : v) {
+    s += fmt::format("{}{}", s.empty() ? "" : " ", x);
+  }
+  return s;
+}
+
+void run_eval(const EvalOptions& opt) {
+  // inputs
+  std::vector<hx::ParamsLine> inputs;
+  std::string label;
+  const int num_sources = (opt.reference ? 1 : 0) + (opt.params.empty() ? 0 : 1)
+                          + (opt.params_file.empty() ? 0 : 1);
+  if (num_sources != 1) {
+    throw ConfigError("ite eval: give exactly one of --reference, --params or --params-file");
+  }
+  if (opt.reference) {
+    inputs.push_back({1, hx::reference_gait()});
+    label = "reference";
+  } else if (!opt.params.empty()) {
+    inputs.push_back({1, hx::parse_params(opt.params, "--params")});
+    label = "--params";
+  } else {
+    inputs = hx::read_params_file(opt.params_file);
+    label = opt.params_file;
+  }
+  if (!std::isfinite(opt.slope_deg) || opt.slope_deg < -20.0 || opt.slope_deg > 20.0) {
+    throw ConfigError(fmt::format("--slope {}: expected degrees in [-20, 20]", opt.slope_deg));
+  }
+  const hx::Damage damage = hx::parse_damages(opt.damages);
+  hx::EvalConfig config;
+  if (opt.variant == "map") {
+    config.variant = hx::EvalConfig::Variant::kMapCreation;
+  } else if (opt.variant == "adaptation") {
+    config.variant = hx::EvalConfig::Variant::kAdaptation;
+  } else {
+    throw ConfigError(fmt::format("--variant '{}': expected 'map' or 'adaptation'", opt.variant));
+  }
+  sim::WorldConfig world;
+  world.slope_rad = opt.slope_deg * std::numbers::pi / 180.0;
+  const sim::RobotModel model = hx::build_model(hx::HexapodParams{}, damage);
+
+  std::vector<std::array<double, hx::kNumParams>> params;
+  params.reserve(inputs.size());
+  for (const auto& in : inputs) {
+    params.push_back(in.params);
+  }
+  const int num_threads =
+      std::min<int>(resolve_num_threads(opt.threads), static_cast<int>(params.size()));
+
+  // progress on stderr for long batches
+  const bool tty = isatty(fileno(stderr)) != 0;
+  const bool show_progress = !opt.quiet && params.size() > 1;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto last = t0;
+  const auto on_done = [&](std::size_t done) {
+    if (!show_progress) {
+      return;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (done != params.size() && now - last < std::chrono::seconds(1)) {
+      return;
+    }
+    last = now;
+    const double elapsed = std::chrono::duration<double>(now - t0).count();
+    const double rate = static_cast<double>(done) / std::max(elapsed, 1e-9);
+    const double eta = static_cast<double>(params.size() - done) / std::max(rate, 1e-9);
+    fmt::print(stderr, "{}evaluated {}/{} ({:.1f}/s, ETA {:.0f} s){}", tty ? "\r" : "", done,
+               params.size(), rate, eta, (tty && done != params.size()) ? "" : "\n");
+    std::fflush(stderr);
+  };
+  const std::vector<hx::TrialResult> results =
+      hx::evaluate_all(model, world, config, params, num_threads, on_done);
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  if (opt.json) {
+    for (std::size_t i = 0; i < results.size(); ++i) {
+      fmt::print("{}\n", to_json(inputs[i].line, results[i]).dump());
+    }
+  } else {
+    fmt::print("hexapod on {} ({} simulator), damage: {}, slope {} deg\n",
+               sim::ode::engine_version(),
+               config.variant == hx::EvalConfig::Variant::kMapCreation ? "2015 map-creation"
+                                                                       : "2015 adaptation",
+               damage.to_string(), opt.slope_deg);
+    fmt::print("{:>6}  {:<8} {:>10}  {:<29}  {:<11}  {}\n", "line", "status", "distance",
+               "duty factors (legs 0..5)", "cell", "reason");
+    for (std::size_t i = 0; i < results.size(); ++i) {
+      const hx::TrialResult& r = results[i];
+      if (r.alive()) {
+        fmt::print("{:>6}  {:<8} {:>8.2f} m  {:<29}  {:<11}  {}\n", inputs[i].line,
+                   status_name(r.status), r.fitness_m, fixed_list(r.duty_factors),
+                   int_list(r.cell), r.reason);
+      } else {
+        fmt::print("{:>6}  {:<8} {:>10}  {:<29}  {:<11}  {}\n", inputs[i].line,
+                   status_name(r.status), "-", "-", "-", r.reason);
+      }
+    }
+  }
+  if (opt.bench) {
+    long steps = 0;
+    for (const auto& r : results) {
+      steps += r.num_steps;
+    }
+    const double per_eval_ms = 1e3 * wall_s * num_threads / static_cast<double>(results.size());
+    fmt::print(stderr,
+               "bench: {} evaluations in {:.3f} s on {} thread(s): {:.2f} evaluations/s, "
+               "{:.2f} evaluations/s per thread ({:.1f} ms each), {:.1f} physics steps each\n",
+               results.size(), wall_s, num_threads, static_cast<double>(results.size()) / wall_s,
+               static_cast<double>(results.size()) / wall_s / num_threads, per_eval_ms,
+               static_cast<double>(steps) / static_cast<double>(results.size()));
+  }
+}
+
+}  // namespace
+
+void add_eval_command(CLI::App& app) {
+  auto opt = std::make_shared<EvalOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "eval", "Evaluate hexapod controllers (5 s trials on the 2015 ODE simulator)");
+  cmd->add_flag("--reference", opt->reference, "the reference tripod gait");
+  cmd->add_option("--params", opt->params, "one controller: 36 numbers in [0, 1] (quoted)");
+  cmd->add_option("--params-file", opt->params_file,
+                  "one controller per line: 36 numbers, or 43 in the 2015 archive layout "
+                  "(6 descriptor values, fitness, 36 parameters); '#' comments");
+  cmd->add_option("--damage", opt->damages,
+                  "missing:L | shortened:L[:FACTOR] | unpowered:L | repaired:L (L in 0..5); "
+                  "repeatable, or comma-separated")
+      ->take_all();
+  cmd->add_option("--slope", opt->slope_deg, "ground slope in degrees, -20..20 (uphill > 0)");
+  cmd->add_option("--threads", opt->threads, "worker threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--variant", opt->variant,
+                  "map (2015 map creation: death rules) or adaptation (2015 adaptation "
+                  "simulator: a fall scores 0)");
+  cmd->add_flag("--json", opt->json, "one JSON object per controller and line");
+  cmd->add_flag("--quiet", opt->quiet, "no progress on stderr");
+  cmd->add_flag("--bench", opt->bench, "report timing (evaluations per second) on stderr");
+  cmd->callback([opt] { run_eval(*opt); });
+}
+
+}  // namespace ite::app

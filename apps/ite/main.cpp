@@ -1,0 +1,34 @@
+// ite: Intelligent Trial and Error (Cully, Clune, Tarapore & Mouret, Nature 2015).
+#include <CLI/CLI.hpp>
+#include <exception>
+#include <fmt/core.h>
+#include <string>
+
+#include "apps/ite/commands.hpp"
+#include "ite/core/error.hpp"
+#include "ite/core/version.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"ite: Intelligent Trial and Error (Cully et al., Nature 2015) -- robots that adapt "
+               "to damage in a few trials"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string(ite::version()) + " (" +
+                                        std::string(ite::git_revision()) + ")");
+  ite::app::add_eval_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) {
+      return app.exit(e);
+    }
+    fmt::print(stderr, "error: {} (see 'ite --help')\n", e.what());
+    return 2;
+  } catch (const ite::ConfigError& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return 1;
+  }
+  return 0;
+}

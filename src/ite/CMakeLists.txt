@@ -1,0 +1,6 @@
+add_subdirectory(core)
+add_subdirectory(qd)
+if(ITE_WITH_ODE)
+  add_subdirectory(sim)
+  add_subdirectory(robots)
+endif()

@@ -1,0 +1,1 @@
+#include "ite/core/error.hpp"

@@ -1,0 +1,539 @@
+#include "ite/sim/ode/ode_plant.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <csetjmp>
+#include <cstdarg>
+#include <cstdio>
+#include <mutex>
+#include <vector>
+
+#include <ode/ode.h>
+
+#include "ite/core/error.hpp"
+
+namespace ite::sim::ode {
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// ODE reports internal errors through process-wide handlers; after an error or a failed debug
+// assertion it calls abort() once the handler returns. The handler therefore jumps back to the
+// guarded call that is active on this thread. This is the one piece of per-thread state in the
+// library: a pointer to the guard of the ODE call running on the thread (null outside one).
+struct EngineGuard {
+  std::jmp_buf jump{};
+  std::array<char, 512> message{};
+  int num_warnings{0};
+};
+
+thread_local EngineGuard* t_active_guard = nullptr;
+
+void format_message(std::array<char, 512>& out, int errnum, const char* kind, const char* msg,
+                    va_list ap) {
+  const int n = std::snprintf(out.data(), out.size(), "ODE %s %d: ", kind, errnum);
+  if (n > 0 && static_cast<std::size_t>(n) < out.size()) {
+    std::vsnprintf(out.data() + n, out.size() - static_cast<std::size_t>(n), msg, ap);
+  }
+}
+
+extern "C" void on_ode_error(int errnum, const char* msg, va_list ap) {
+  if (t_active_guard != nullptr) {
+    format_message(t_active_guard->message, errnum, "error", msg, ap);
+    std::longjmp(t_active_guard->jump, 1);
+  }
+  // outside a guarded call ODE aborts after this returns: say why first
+  std::vfprintf(stderr, msg, ap);
+}
+
+extern "C" void on_ode_debug(int errnum, const char* msg, va_list ap) {
+  if (t_active_guard != nullptr) {
+    format_message(t_active_guard->message, errnum, "assertion", msg, ap);
+    std::longjmp(t_active_guard->jump, 1);
+  }
+  std::vfprintf(stderr, msg, ap);
+}
+
+extern "C" void on_ode_message(int /*errnum*/, const char* /*msg*/, va_list /*ap*/) {
+  if (t_active_guard != nullptr) {
+    ++t_active_guard->num_warnings;
+  }
+}
+
+void init_ode_once() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    dInitODE2(0);
+    dSetErrorHandler(&on_ode_error);
+    dSetDebugHandler(&on_ode_debug);
+    dSetMessageHandler(&on_ode_message);
+  });
+  dAllocateODEDataForThread(dAllocateMaskAll);
+}
+
+struct GeomInfo {
+  int body_index{0};
+  int limb_index{-1};
+  bool is_foot{false};
+  double friction{0.8};
+};
+
+struct BodyState {
+  std::array<dReal, 3> position{};
+  std::array<dReal, 4> quaternion{};
+  std::array<dReal, 3> linear_velocity{};
+  std::array<dReal, 3> angular_velocity{};
+};
+
+Eigen::Vector3d to_eigen(const dReal* v) { return {v[0], v[1], v[2]}; }
+
+/// a unit vector perpendicular to `axis`, for the Euler motor's third axis
+Eigen::Vector3d perpendicular(const Eigen::Vector3d& axis) {
+  const Eigen::Vector3d helper =
+      (std::abs(axis.z()) < 0.9) ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
+  return axis.cross(helper).normalized();
+}
+
+class OdePlant final : public Plant {
+ public:
+  OdePlant(const RobotModel& model, const WorldConfig& config) : model_(model), config_(config) {
+    config_.validate();
+    model_.validate();
+    init_ode_once();
+    const auto nb = model_.bodies.size();
+    const auto nj = model_.joints.size();
+    bodies_.resize(nb, nullptr);
+    geoms_.resize(nb, nullptr);
+    geom_info_.resize(nb);
+    hinges_.resize(nj, nullptr);
+    motors_.resize(nj, nullptr);
+    offsets_.resize(nj, 0.0);
+    angles_.resize(nj, 0.0);
+    torques_.resize(nj, 0.0);
+    motor_feedback_.resize(nj);
+    targets_.assign(static_cast<std::size_t>(model_.num_channels), 0.0);
+    foot_contact_.assign(static_cast<std::size_t>(std::max(model_.num_limbs, 1)), 0);
+    foot_force_.assign(foot_contact_.size(), Eigen::Vector3d::Zero());
+    contacts_.resize(static_cast<std::size_t>(config_.max_contacts_per_pair));
+    contact_feedback_.resize(nb * contacts_.size());
+    feedback_body_.resize(contact_feedback_.size(), 0);
+    feedback_is_first_.resize(contact_feedback_.size(), 0);
+    build_world();
+  }
+
+  ~OdePlant() override { destroy_world(); }
+
+  OdePlant(const OdePlant&) = delete;
+  OdePlant& operator=(const OdePlant&) = delete;
+  OdePlant(OdePlant&&) = delete;
+  OdePlant& operator=(OdePlant&&) = delete;
+
+  void capture_initial_state() override {
+    initial_.resize(bodies_.size());
+    for (std::size_t i = 0; i < bodies_.size(); ++i) {
+      BodyState& s = initial_[i];
+      const dReal* p = dBodyGetPosition(bodies_[i]);
+      const dReal* q = dBodyGetQuaternion(bodies_[i]);
+      const dReal* v = dBodyGetLinearVel(bodies_[i]);
+      const dReal* w = dBodyGetAngularVel(bodies_[i]);
+      std::copy(p, p + 3, s.position.begin());
+      std::copy(q, q + 4, s.quaternion.begin());
+      std::copy(v, v + 3, s.linear_velocity.begin());
+      std::copy(w, w + 3, s.angular_velocity.begin());
+    }
+  }
+
+  void reset() override {
+    // a fresh copy of the robot, as the 2015 code cloned it for every evaluation: new bodies,
+    // geoms and joints in the captured state, so that nothing (geom order in the hash space,
+    // stale motor angles, contact joints) carries over from the previous evaluation
+    if (broken_) {
+      destroy_world();
+      build_world();
+    } else {
+      destroy_robot();
+      build_robot();
+    }
+    set_gravity_scale(1.0);
+    flags_ = {};
+    std::fill(foot_contact_.begin(), foot_contact_.end(), 0);
+    std::fill(foot_force_.begin(), foot_force_.end(), Eigen::Vector3d::Zero());
+    std::fill(targets_.begin(), targets_.end(), 0.0);
+    std::fill(angles_.begin(), angles_.end(), 0.0);
+    std::fill(torques_.begin(), torques_.end(), 0.0);
+  }
+
+  void set_targets(std::span<const double> targets_rad) override {
+    const std::size_t n = std::min(targets_rad.size(), targets_.size());
+    std::copy_n(targets_rad.begin(), n, targets_.begin());
+  }
+
+  StepResult step(double dt_s) override {
+    if (broken_) {
+      return {false, "the plant failed at an earlier step and needs reset()"};
+    }
+    // flags are cleared at the start of every robot step, then the servos read the angle ODE
+    // computed at the previous step (single precision, as in the 2015 code)
+    flags_ = {};
+    std::fill(foot_contact_.begin(), foot_contact_.end(), 0);
+    update_servos();
+    num_feedback_used_ = 0;
+
+    EngineGuard guard;
+    t_active_guard = &guard;
+    if (setjmp(guard.jump) == 0) {
+      dSpaceCollide(space_, this, &OdePlant::near_callback);
+      dWorldStep(world_, dt_s);
+      t_active_guard = nullptr;
+    } else {
+      t_active_guard = nullptr;
+      broken_ = true;
+      num_warnings_ += guard.num_warnings;
+      return {false, std::string(guard.message.data())};
+    }
+    num_warnings_ += guard.num_warnings;
+    if (record_forces_) {
+      collect_forces();
+    }
+    dJointGroupEmpty(contact_group_);
+    if (!to_eigen(dBodyGetPosition(bodies_[0])).allFinite()
+        || !to_eigen(dBodyGetLinearVel(bodies_[0])).allFinite()) {
+      broken_ = true;
+      return {false, "the simulation became unstable (non-finite base state)"};
+    }
+    return {};
+  }
+
+  void set_gravity_scale(double scale) override {
+    dWorldSetGravity(world_, 0.0, 0.0, -config_.gravity_mps2 * scale);
+  }
+
+  Eigen::Vector3d base_position() const override { return to_eigen(dBodyGetPosition(bodies_[0])); }
+
+  Eigen::Quaterniond base_orientation() const override {
+    const dReal* q = dBodyGetQuaternion(bodies_[0]);
+    return {q[0], q[1], q[2], q[3]};
+  }
+
+  Eigen::Vector3d base_linear_velocity() const override {
+    return to_eigen(dBodyGetLinearVel(bodies_[0]));
+  }
+
+  Eigen::Vector3d base_angular_velocity() const override {
+    return to_eigen(dBodyGetAngularVel(bodies_[0]));
+  }
+
+  const ContactFlags& flags() const override { return flags_; }
+
+  bool foot_in_contact(int limb_index) const override {
+    if (limb_index < 0 || limb_index >= model_.num_limbs) {
+      return false;
+    }
+    return foot_contact_[static_cast<std::size_t>(limb_index)] != 0;
+  }
+
+  Eigen::Vector3d foot_force(int limb_index) const override {
+    if (limb_index < 0 || limb_index >= model_.num_limbs) {
+      return Eigen::Vector3d::Zero();
+    }
+    return foot_force_[static_cast<std::size_t>(limb_index)];
+  }
+
+  double joint_angle(int joint_index) const override {
+    return angles_.at(static_cast<std::size_t>(joint_index));
+  }
+
+  double joint_velocity(int joint_index) const override {
+    return dJointGetHingeAngleRate(hinges_.at(static_cast<std::size_t>(joint_index)));
+  }
+
+  double joint_torque(int joint_index) const override {
+    return torques_.at(static_cast<std::size_t>(joint_index));
+  }
+
+  void set_record_forces(bool on) override {
+    record_forces_ = on;
+    for (std::size_t j = 0; j < motors_.size(); ++j) {
+      dJointSetFeedback(motors_[j], on ? &motor_feedback_[j] : nullptr);
+    }
+  }
+
+  int num_warnings() const override { return num_warnings_; }
+
+ private:
+  static void near_callback(void* data, dGeomID o1, dGeomID o2) {
+    static_cast<OdePlant*>(data)->collide(o1, o2);
+  }
+
+  void collide(dGeomID o1, dGeomID o2) {
+    const auto* i1 = static_cast<const GeomInfo*>(dGeomGetData(o1));
+    const auto* i2 = static_cast<const GeomInfo*>(dGeomGetData(o2));
+    if (i1 != nullptr && i2 != nullptr) {
+      // robot against robot: nothing within a limb or between the base and a limb; limb
+      // against limb creates no contact joint but raises the collision flag
+      if (i1->limb_index < 0 || i2->limb_index < 0 || i1->limb_index == i2->limb_index
+          || flags_.limbs_collided) {
+        return;
+      }
+      if (dCollide(o1, o2, 1, &contacts_[0].geom, sizeof(dContact)) > 0) {
+        flags_.limbs_collided = true;
+      }
+      return;
+    }
+    const GeomInfo* robot = (i1 != nullptr) ? i1 : i2;
+    if (robot == nullptr) {
+      return;
+    }
+    const int n = dCollide(o1, o2, static_cast<int>(contacts_.size()), &contacts_[0].geom,
+                           sizeof(dContact));
+    if (n <= 0) {
+      return;
+    }
+    if (robot->limb_index < 0) {
+      flags_.base_touched_ground = true;
+    }
+    if (robot->is_foot) {
+      foot_contact_[static_cast<std::size_t>(robot->limb_index)] = 1;
+    }
+    const dBodyID b1 = dGeomGetBody(o1);
+    const dBodyID b2 = dGeomGetBody(o2);
+    for (int k = 0; k < n; ++k) {
+      dContact& c = contacts_[static_cast<std::size_t>(k)];
+      c.surface.mode =
+          dContactSlip1 | dContactSlip2 | dContactSoftERP | dContactSoftCFM | dContactApprox1;
+      c.surface.mu = robot->friction;
+      c.surface.slip1 = config_.contact_slip;
+      c.surface.slip2 = config_.contact_slip;
+      c.surface.soft_erp = config_.contact_soft_erp;
+      c.surface.soft_cfm = config_.contact_soft_cfm;
+      const dJointID joint = dJointCreateContact(world_, contact_group_, &c);
+      dJointAttach(joint, b1, b2);
+      if (record_forces_ && robot->is_foot
+          && num_feedback_used_ < static_cast<int>(contact_feedback_.size())) {
+        const auto slot = static_cast<std::size_t>(num_feedback_used_++);
+        feedback_body_[slot] = robot->limb_index;
+        feedback_is_first_[slot] = (robot == i1) ? 1 : 0;
+        dJointSetFeedback(joint, &contact_feedback_[slot]);
+      }
+    }
+  }
+
+  void update_servos() {
+    const ServoConfig& servo = config_.servo;
+    for (std::size_t j = 0; j < motors_.size(); ++j) {
+      const Joint& joint = model_.joints[j];
+      const float raw = static_cast<float>(dJointGetAMotorAngle(motors_[j], 0));
+      const double angle = static_cast<double>(raw) - offsets_[j];
+      angles_[j] = angle;
+      if (!joint.powered) {
+        continue;
+      }
+      double omega = servo.gain_per_s * (targets_[static_cast<std::size_t>(joint.channel)] - angle);
+      omega = std::clamp(omega, -servo.max_velocity_rad_s, servo.max_velocity_rad_s);
+      if (std::isnan(omega) || std::abs(omega) < servo.dead_band_rad_s) {
+        omega = 0.0;
+      }
+      dJointSetAMotorParam(motors_[j], dParamVel, omega);
+    }
+  }
+
+  void collect_forces() {
+    std::fill(foot_force_.begin(), foot_force_.end(), Eigen::Vector3d::Zero());
+    for (int k = 0; k < num_feedback_used_; ++k) {
+      const auto slot = static_cast<std::size_t>(k);
+      const dJointFeedback& fb = contact_feedback_[slot];
+      const Eigen::Vector3d f = feedback_is_first_[slot] != 0 ? to_eigen(fb.f1) : to_eigen(fb.f2);
+      foot_force_[static_cast<std::size_t>(feedback_body_[slot])] += f;
+    }
+    for (std::size_t j = 0; j < motors_.size(); ++j) {
+      dVector3 axis;
+      dJointGetHingeAxis(hinges_[j], axis);
+      // torque the motor applied to the child body about the joint axis
+      torques_[j] = -(motor_feedback_[j].t1[0] * axis[0] + motor_feedback_[j].t1[1] * axis[1]
+                      + motor_feedback_[j].t1[2] * axis[2]);
+    }
+  }
+
+  void build_world() {
+    world_ = dWorldCreate();
+    dWorldSetContactMaxCorrectingVel(world_, config_.contact_max_correcting_velocity_m_s);
+    contact_group_ = dJointGroupCreate(0);
+    set_gravity_scale(1.0);
+    build_robot();
+    broken_ = false;
+  }
+
+  /// Creates the space, ground, bodies, geoms and joints, in the captured state if there is one.
+  void build_robot() {
+    EngineGuard guard;
+    t_active_guard = &guard;
+    if (setjmp(guard.jump) != 0) {
+      t_active_guard = nullptr;
+      broken_ = true;
+      throw SimError("building robot '" + model_.name + "': " + guard.message.data());
+    }
+    space_ = dHashSpaceCreate(nullptr);
+    joint_group_ = dJointGroupCreate(0);
+    const double s = config_.slope_rad;
+    ground_ = dCreatePlane(space_, 0.0, std::sin(-s), std::cos(-s), 0.0);
+    for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
+      const Body& b = model_.bodies[i];
+      const dBodyID body = dBodyCreate(world_);
+      dMass mass;
+      dGeomID geom = nullptr;
+      if (b.shape.kind == Shape::Kind::kBox) {
+        const Eigen::Vector3d& e = b.shape.box_size_m;
+        dMassSetBoxTotal(&mass, b.mass_kg, e.x(), e.y(), e.z());
+        geom = dCreateBox(space_, e.x(), e.y(), e.z());
+      } else {
+        // ODE's capsule length is the cylinder part: total length minus both caps
+        const double cylinder = b.shape.total_length_m - 2.0 * b.shape.radius_m;
+        dMassSetCapsuleTotal(&mass, b.mass_kg, 3, b.shape.radius_m, cylinder);
+        geom = dCreateCapsule(space_, b.shape.radius_m, cylinder);
+      }
+      dBodySetMass(body, &mass);
+      dBodySetPosition(body, b.position_m.x(), b.position_m.y(), b.position_m.z());
+      const dQuaternion q = {b.orientation.w(), b.orientation.x(), b.orientation.y(),
+                             b.orientation.z()};
+      dBodySetQuaternion(body, q);
+      dGeomSetBody(geom, body);
+      geom_info_[i] = GeomInfo{static_cast<int>(i), b.limb_index, b.is_foot, b.friction};
+      dGeomSetData(geom, &geom_info_[i]);
+      bodies_[i] = body;
+      geoms_[i] = geom;
+    }
+    if (!initial_.empty()) {
+      restore_bodies();
+    }
+    build_joints();
+    t_active_guard = nullptr;
+  }
+
+  void destroy_robot() {
+    dJointGroupEmpty(contact_group_);
+    dJointGroupDestroy(joint_group_);
+    dSpaceDestroy(space_);  // destroys the geoms in it
+    for (dBodyID& b : bodies_) {
+      dBodyDestroy(b);
+      b = nullptr;
+    }
+    joint_group_ = nullptr;
+    space_ = nullptr;
+  }
+
+  void restore_bodies() {
+    for (std::size_t i = 0; i < bodies_.size(); ++i) {
+      const BodyState& s = initial_[i];
+      dBodySetPosition(bodies_[i], s.position[0], s.position[1], s.position[2]);
+      dBodySetQuaternion(bodies_[i], s.quaternion.data());
+      dBodySetLinearVel(bodies_[i], s.linear_velocity[0], s.linear_velocity[1],
+                        s.linear_velocity[2]);
+      dBodySetAngularVel(bodies_[i], s.angular_velocity[0], s.angular_velocity[1],
+                         s.angular_velocity[2]);
+      dBodySetForce(bodies_[i], 0.0, 0.0, 0.0);
+      dBodySetTorque(bodies_[i], 0.0, 0.0, 0.0);
+    }
+  }
+
+  /// Creates the hinges and servos in the bodies' current pose (a fresh copy of the robot).
+  void build_joints() {
+    for (std::size_t j = 0; j < model_.joints.size(); ++j) {
+      const Joint& joint = model_.joints[j];
+      const Body& parent = model_.bodies[static_cast<std::size_t>(joint.parent_index)];
+      const dBodyID bp = bodies_[static_cast<std::size_t>(joint.parent_index)];
+      const dBodyID bc = bodies_[static_cast<std::size_t>(joint.child_index)];
+      // the joint frame moves with the parent body from its construction pose
+      const dReal* q = dBodyGetQuaternion(bp);
+      const Eigen::Quaterniond now(q[0], q[1], q[2], q[3]);
+      const Eigen::Matrix3d rel = (now * parent.orientation.conjugate()).toRotationMatrix();
+      const Eigen::Vector3d anchor =
+          rel * (joint.anchor_m - parent.position_m) + to_eigen(dBodyGetPosition(bp));
+      const Eigen::Vector3d axis = (rel * joint.axis).normalized();
+      const Eigen::Vector3d third = perpendicular(axis);
+
+      const dJointID hinge = dJointCreateHinge(world_, joint_group_);
+      dJointAttach(hinge, bp, bc);
+      dJointSetHingeAnchor(hinge, anchor.x(), anchor.y(), anchor.z());
+      dJointSetHingeAxis(hinge, axis.x(), axis.y(), axis.z());
+
+      // ODE 0.16: the mode must be set before the axes; axis 2 is relative to the second body
+      const dJointID motor = dJointCreateAMotor(world_, joint_group_);
+      dJointAttach(motor, bp, bc);
+      dJointSetAMotorMode(motor, dAMotorEuler);
+      dJointSetAMotorAxis(motor, 0, 1, axis.x(), axis.y(), axis.z());
+      dJointSetAMotorAxis(motor, 2, 2, third.x(), third.y(), third.z());
+      dJointSetAMotorParam(motor, dParamLoStop, joint.lower_rad);
+      dJointSetAMotorParam(motor, dParamHiStop, joint.upper_rad);
+      dJointSetAMotorParam(motor, dParamFMax, joint.powered ? config_.servo.max_torque_nm : 0.0);
+      dJointSetAMotorParam(motor, dParamVel, 0.0);
+      hinges_[j] = hinge;
+      motors_[j] = motor;
+      offsets_[j] = static_cast<double>(static_cast<float>(dJointGetAMotorAngle(motor, 0)));
+      if (record_forces_) {
+        dJointSetFeedback(motor, &motor_feedback_[j]);
+      }
+    }
+  }
+
+  void destroy_world() {
+    if (world_ == nullptr) {
+      return;
+    }
+    if (space_ != nullptr) {
+      dSpaceDestroy(space_);
+    }
+    dJointGroupDestroy(contact_group_);
+    if (joint_group_ != nullptr) {
+      dJointGroupDestroy(joint_group_);
+    }
+    dWorldDestroy(world_);  // destroys the bodies and the remaining joints
+    world_ = nullptr;
+    space_ = nullptr;
+    joint_group_ = nullptr;
+    std::fill(bodies_.begin(), bodies_.end(), nullptr);
+  }
+
+  const RobotModel& model_;
+  WorldConfig config_;
+  dWorldID world_{nullptr};
+  dSpaceID space_{nullptr};
+  dJointGroupID contact_group_{nullptr};
+  dJointGroupID joint_group_{nullptr};
+  dGeomID ground_{nullptr};
+  std::vector<dBodyID> bodies_;
+  std::vector<dGeomID> geoms_;
+  std::vector<GeomInfo> geom_info_;
+  std::vector<dJointID> hinges_;
+  std::vector<dJointID> motors_;
+  std::vector<double> offsets_;
+  std::vector<double> angles_;
+  std::vector<double> torques_;
+  std::vector<dJointFeedback> motor_feedback_;
+  std::vector<double> targets_;
+  std::vector<char> foot_contact_;
+  std::vector<Eigen::Vector3d> foot_force_;
+  std::vector<dContact> contacts_;
+  std::vector<dJointFeedback> contact_feedback_;
+  std::vector<int> feedback_body_;
+  std::vector<char> feedback_is_first_;
+  int num_feedback_used_{0};
+  std::vector<BodyState> initial_;
+  ContactFlags flags_;
+  bool record_forces_{false};
+  bool broken_{false};
+  int num_warnings_{0};
+};
+
+}  // namespace
+
+std::unique_ptr<Plant> make_ode_plant(const RobotModel& model, const WorldConfig& config) {
+  return std::make_unique<OdePlant>(model, config);
+}
+
+std::string engine_version() {
+  init_ode_once();
+  return std::string("ODE 0.16 (") + dGetConfiguration() + ")";
+}
+
+}  // namespace ite::sim::ode

@@ -1,0 +1,102 @@
+#pragma once
+
+#include <span>
+#include <string>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace ite::sim {
+
+/// Servo model of a powered joint (Dynamixel MX-28, as in the 2015 simulator): a velocity
+/// servo, omega = clip(gain * (target - angle), +-max_velocity), torque limited.
+struct ServoConfig {
+  double gain_per_s{16.0};
+  double max_velocity_rad_s{6.28};
+  double max_torque_nm{1.5};
+  /// |omega| below this is written as 0
+  double dead_band_rad_s{1e-5};
+};
+
+/// The world a robot lives in. Defaults are the 2015 simulator's (ITE_SPEC.md).
+struct WorldConfig {
+  double gravity_mps2{9.81};
+  /// ground tilted about x; positive = uphill towards +y
+  double slope_rad{0.0};
+  double contact_slip{0.01};
+  double contact_soft_erp{0.1};
+  double contact_soft_cfm{0.001};
+  int max_contacts_per_pair{10};
+  double contact_max_correcting_velocity_m_s{100.0};
+  ServoConfig servo;
+
+  /// @throws ite::ConfigError naming the field, value and expected range
+  void validate() const;
+};
+
+/// Outcome of one physics step. A failed step leaves the plant unusable until `reset()`.
+struct StepResult {
+  bool ok{true};
+  std::string error;  ///< the engine's own message, or what went non-finite
+};
+
+/// Flags and contacts collected during the last `step()` (cleared at the start of each step).
+struct ContactFlags {
+  bool base_touched_ground{false};
+  bool limbs_collided{false};
+};
+
+/// The mutable simulation of one robot (the Data of the Model/Data split): one per thread.
+/// The controller writes targets with `set_targets()` before each `step()`.
+class Plant {
+ public:
+  Plant() = default;
+  Plant(const Plant&) = delete;
+  Plant& operator=(const Plant&) = delete;
+  Plant(Plant&&) = delete;
+  Plant& operator=(Plant&&) = delete;
+  virtual ~Plant() = default;
+
+  /// Makes the current state the one `reset()` returns to.
+  virtual void capture_initial_state() = 0;
+
+  /// Returns to the captured initial state (or the construction pose): a fresh copy of the robot
+  /// with fresh contact flags, also after a failed step.
+  virtual void reset() = 0;
+
+  /// @param targets_rad one target angle per channel, relative to the construction pose
+  virtual void set_targets(std::span<const double> targets_rad) = 0;
+
+  /// Advances the simulation by dt_s seconds.
+  [[nodiscard]] virtual StepResult step(double dt_s) = 0;
+
+  /// Scales gravity (1 = the configured value).
+  virtual void set_gravity_scale(double scale) = 0;
+
+  [[nodiscard]] virtual Eigen::Vector3d base_position() const = 0;
+  [[nodiscard]] virtual Eigen::Quaterniond base_orientation() const = 0;
+  [[nodiscard]] virtual Eigen::Vector3d base_linear_velocity() const = 0;
+  [[nodiscard]] virtual Eigen::Vector3d base_angular_velocity() const = 0;
+
+  [[nodiscard]] virtual const ContactFlags& flags() const = 0;
+  /// Whether the foot of a limb touched the ground during the last step.
+  [[nodiscard]] virtual bool foot_in_contact(int limb_index) const = 0;
+
+  /// Total ground reaction force on a limb's foot during the last step, world frame, in N.
+  /// Zero unless `set_record_forces(true)`.
+  [[nodiscard]] virtual Eigen::Vector3d foot_force(int limb_index) const = 0;
+  /// Joint angle as the servo read it at the last step, rad (one per model joint).
+  [[nodiscard]] virtual double joint_angle(int joint_index) const = 0;
+  /// Relative angular velocity of a joint, rad/s.
+  [[nodiscard]] virtual double joint_velocity(int joint_index) const = 0;
+  /// Motor torque applied at a joint during the last step, N m. Zero unless recording forces.
+  [[nodiscard]] virtual double joint_torque(int joint_index) const = 0;
+
+  /// Enables force feedback (foot forces and joint torques); off by default, it costs time.
+  virtual void set_record_forces(bool on) = 0;
+
+  /// Number of engine warnings (non-fatal messages) since construction.
+  [[nodiscard]] virtual int num_warnings() const = 0;
+};
+
+}  // namespace ite::sim
