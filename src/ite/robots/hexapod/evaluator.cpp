@@ -12,9 +12,15 @@ namespace ite::robots::hexapod {
 
 namespace {
 
+/// rounds to a multiple of step; for steps like 0.01 the result is the double nearest to the
+/// decimal (0.83, not 0.8300000000000001)
 double round_to(double value, double step) {
   if (step <= 0.0) {
     return value;
+  }
+  const double inverse = std::round(1.0 / step);
+  if (std::abs(inverse * step - 1.0) < 1e-12) {
+    return std::round(value * inverse) / inverse;
   }
   return std::round(value / step) * step;
 }
@@ -210,17 +216,36 @@ TrialResult HexapodEvaluator::run(std::span<const double> params, Telemetry* tel
     return result;
   }
 
-  // final settle: last targets held until the robot is at rest
+  // final settle: last targets held until the robot is at rest. In map creation the death
+  // rules hold at every step, the last trial step and the settle included.
+  const auto fatal = [](const sim::Plant& p) {
+    return p.flags().base_touched_ground || p.flags().limbs_collided;
+  };
+  if (map_variant && fatal(plant)) {
+    result.status = TrialResult::Status::kDied;
+    result.reason = plant.flags().base_touched_ground ? "body touched the ground"
+                                                      : "legs collided";
+    return result;
+  }
   const bool do_settle = map_variant || world_.slope_rad == 0.0;
   if (do_settle) {
     const Eigen::Vector3d before = plant.base_position();
     plant.set_gravity_scale(map_variant ? config_.final_settle_gravity_scale : 1.0);
-    const sim::SettleResult settled = sim::settle(plant, config_.final_settle);
+    const sim::SettleResult settled =
+        map_variant ? sim::settle(plant, config_.final_settle, fatal)
+                    : sim::settle(plant, config_.final_settle);
     plant.set_gravity_scale(1.0);
     result.num_steps += settled.num_steps;
     if (!settled.step.ok) {
       result.status = TrialResult::Status::kInvalid;
       result.reason = settled.step.error;
+      return result;
+    }
+    if (settled.stopped) {
+      result.status = TrialResult::Status::kDied;
+      result.reason = plant.flags().base_touched_ground
+                          ? "body touched the ground in the final settle"
+                          : "legs collided in the final settle";
       return result;
     }
     if (map_variant && (plant.base_position() - before).norm() > config_.max_settle_motion_m) {

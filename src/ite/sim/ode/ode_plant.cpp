@@ -357,6 +357,10 @@ class OdePlant final : public Plant {
 
   void build_world() {
     world_ = dWorldCreate();
+    // ODE's default threading implementation is shared by all worlds: give each its own
+    threading_ = dThreadingAllocateSelfThreadedImplementation();
+    dWorldSetStepThreadingImplementation(world_, dThreadingImplementationGetFunctions(threading_),
+                                         threading_);
     dWorldSetContactMaxCorrectingVel(world_, config_.contact_max_correcting_velocity_m_s);
     contact_group_ = dJointGroupCreate(0);
     set_gravity_scale(1.0);
@@ -487,8 +491,11 @@ class OdePlant final : public Plant {
     if (joint_group_ != nullptr) {
       dJointGroupDestroy(joint_group_);
     }
+    dWorldSetStepThreadingImplementation(world_, nullptr, nullptr);
     dWorldDestroy(world_);  // destroys the bodies and the remaining joints
+    dThreadingFreeImplementation(threading_);
     world_ = nullptr;
+    threading_ = nullptr;
     space_ = nullptr;
     joint_group_ = nullptr;
     std::fill(bodies_.begin(), bodies_.end(), nullptr);
@@ -497,6 +504,7 @@ class OdePlant final : public Plant {
   const RobotModel& model_;
   WorldConfig config_;
   dWorldID world_{nullptr};
+  dThreadingImplementationID threading_{nullptr};
   dSpaceID space_{nullptr};
   dJointGroupID contact_group_{nullptr};
   dJointGroupID joint_group_{nullptr};
