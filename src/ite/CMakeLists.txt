@@ -1,5 +1,8 @@
 add_subdirectory(core)
 add_subdirectory(qd)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/gp/CMakeLists.txt)
+  add_subdirectory(gp)
+endif()
 if(ITE_WITH_ODE)
   add_subdirectory(sim)
   add_subdirectory(robots)

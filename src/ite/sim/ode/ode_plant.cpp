@@ -3,74 +3,16 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <csetjmp>
-#include <cstdarg>
-#include <cstdio>
-#include <mutex>
 #include <vector>
 
 #include <ode/ode.h>
 
 #include "ite/core/error.hpp"
+#include "ite/sim/ode/engine_guard.hpp"
 
 namespace ite::sim::ode {
 
 namespace {
-
-// ---------------------------------------------------------------------------------------------
-// ODE reports internal errors through process-wide handlers; after an error or a failed debug
-// assertion it calls abort() once the handler returns. The handler therefore jumps back to the
-// guarded call that is active on this thread. This is the one piece of per-thread state in the
-// library: a pointer to the guard of the ODE call running on the thread (null outside one).
-struct EngineGuard {
-  std::jmp_buf jump{};
-  std::array<char, 512> message{};
-  int num_warnings{0};
-};
-
-thread_local EngineGuard* t_active_guard = nullptr;
-
-void format_message(std::array<char, 512>& out, int errnum, const char* kind, const char* msg,
-                    va_list ap) {
-  const int n = std::snprintf(out.data(), out.size(), "ODE %s %d: ", kind, errnum);
-  if (n > 0 && static_cast<std::size_t>(n) < out.size()) {
-    std::vsnprintf(out.data() + n, out.size() - static_cast<std::size_t>(n), msg, ap);
-  }
-}
-
-extern "C" void on_ode_error(int errnum, const char* msg, va_list ap) {
-  if (t_active_guard != nullptr) {
-    format_message(t_active_guard->message, errnum, "error", msg, ap);
-    std::longjmp(t_active_guard->jump, 1);
-  }
-  // outside a guarded call ODE aborts after this returns: say why first
-  std::vfprintf(stderr, msg, ap);
-}
-
-extern "C" void on_ode_debug(int errnum, const char* msg, va_list ap) {
-  if (t_active_guard != nullptr) {
-    format_message(t_active_guard->message, errnum, "assertion", msg, ap);
-    std::longjmp(t_active_guard->jump, 1);
-  }
-  std::vfprintf(stderr, msg, ap);
-}
-
-extern "C" void on_ode_message(int /*errnum*/, const char* /*msg*/, va_list /*ap*/) {
-  if (t_active_guard != nullptr) {
-    ++t_active_guard->num_warnings;
-  }
-}
-
-void init_ode_once() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    dInitODE2(0);
-    dSetErrorHandler(&on_ode_error);
-    dSetDebugHandler(&on_ode_debug);
-    dSetMessageHandler(&on_ode_message);
-  });
-  dAllocateODEDataForThread(dAllocateMaskAll);
-}
 
 struct GeomInfo {
   int body_index{0};
@@ -100,7 +42,7 @@ class OdePlant final : public Plant {
   OdePlant(const RobotModel& model, const WorldConfig& config) : model_(model), config_(config) {
     config_.validate();
     model_.validate();
-    init_ode_once();
+    init_engine();
     const auto nb = model_.bodies.size();
     const auto nj = model_.joints.size();
     bodies_.resize(nb, nullptr);
@@ -119,7 +61,12 @@ class OdePlant final : public Plant {
     contact_feedback_.resize(nb * contacts_.size());
     feedback_body_.resize(contact_feedback_.size(), 0);
     feedback_is_first_.resize(contact_feedback_.size(), 0);
-    build_world();
+    try {
+      build_world();
+    } catch (...) {
+      destroy_world();
+      throw;
+    }
   }
 
   ~OdePlant() override { destroy_world(); }
@@ -180,19 +127,19 @@ class OdePlant final : public Plant {
     update_servos();
     num_feedback_used_ = 0;
 
-    EngineGuard guard;
-    t_active_guard = &guard;
-    if (setjmp(guard.jump) == 0) {
-      dSpaceCollide(space_, this, &OdePlant::near_callback);
-      dWorldStep(world_, dt_s);
-      t_active_guard = nullptr;
-    } else {
-      t_active_guard = nullptr;
+    step_dt_ = dt_s;
+    const GuardResult guarded = run_guarded(
+        [](void* self) {
+          auto* p = static_cast<OdePlant*>(self);
+          dSpaceCollide(p->space_, p, &OdePlant::near_callback);
+          dWorldStep(p->world_, p->step_dt_);
+        },
+        this);
+    num_warnings_ += guarded.num_warnings;
+    if (!guarded.ok) {
       broken_ = true;
-      num_warnings_ += guard.num_warnings;
-      return {false, std::string(guard.message.data())};
+      return {false, guarded.error};
     }
-    num_warnings_ += guard.num_warnings;
     if (record_forces_) {
       collect_forces();
     }
@@ -370,13 +317,16 @@ class OdePlant final : public Plant {
 
   /// Creates the space, ground, bodies, geoms and joints, in the captured state if there is one.
   void build_robot() {
-    EngineGuard guard;
-    t_active_guard = &guard;
-    if (setjmp(guard.jump) != 0) {
-      t_active_guard = nullptr;
+    const GuardResult guarded =
+        run_guarded([](void* self) { static_cast<OdePlant*>(self)->create_robot(); }, this);
+    num_warnings_ += guarded.num_warnings;
+    if (!guarded.ok) {
       broken_ = true;
-      throw SimError("building robot '" + model_.name + "': " + guard.message.data());
+      throw SimError("ODE failed while building robot '" + model_.name + "': " + guarded.error);
     }
+  }
+
+  void create_robot() {
     space_ = dHashSpaceCreate(nullptr);
     joint_group_ = dJointGroupCreate(0);
     const double s = config_.slope_rad;
@@ -411,7 +361,6 @@ class OdePlant final : public Plant {
       restore_bodies();
     }
     build_joints();
-    t_active_guard = nullptr;
   }
 
   void destroy_robot() {
@@ -531,6 +480,7 @@ class OdePlant final : public Plant {
   bool record_forces_{false};
   bool broken_{false};
   int num_warnings_{0};
+  double step_dt_{0.0};
 };
 
 }  // namespace
@@ -540,7 +490,7 @@ std::unique_ptr<Plant> make_ode_plant(const RobotModel& model, const WorldConfig
 }
 
 std::string engine_version() {
-  init_ode_once();
+  init_engine();
   return std::string("ODE 0.16 (") + dGetConfiguration() + ")";
 }
 

@@ -1,0 +1,204 @@
+#include "ite/robots/hexapod/evaluator.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "ite/core/error.hpp"
+#include "ite/robots/hexapod/damage.hpp"
+#include "ite/robots/hexapod/model.hpp"
+
+namespace ite::robots::hexapod {
+namespace {
+
+// calibration targets of ITE_SPEC.md (the 2015 simulator)
+constexpr double kReferenceDistanceM = 1.27;
+constexpr double kReferenceToleranceM = 0.05;
+constexpr double kDutyTolerance = 0.05;
+constexpr double kDamagedToleranceM = 0.1;
+
+TrialResult run_reference(const std::vector<std::string>& damage,
+                          const EvalConfig& config = EvalConfig{},
+                          const sim::WorldConfig& world = sim::WorldConfig{}) {
+  const sim::RobotModel model = build_model(HexapodParams{}, parse_damages(damage));
+  HexapodEvaluator evaluator(model, world, config);
+  return evaluator.run(reference_gait());
+}
+
+TEST(HexapodCalibrationTest, ReferenceGaitIntactMatchesThe2015Simulator) {
+  const TrialResult r = run_reference({});
+  ASSERT_TRUE(r.alive()) << r.reason;
+  EXPECT_NEAR(r.fitness_m, kReferenceDistanceM, kReferenceToleranceM);
+  const std::array<double, 6> duty = {0.40, 0.50, 0.43, 0.45, 0.50, 0.36};
+  for (std::size_t leg = 0; leg < 6; ++leg) {
+    EXPECT_NEAR(r.duty_factors[leg], duty[leg], kDutyTolerance) << "leg " << leg;
+    EXPECT_EQ(r.cell[leg], static_cast<int>(std::lround(4.0 * r.duty_factors[leg])));
+  }
+}
+
+TEST(HexapodCalibrationTest, ReferenceGaitWithLegOneOrFourRemoved) {
+  const TrialResult leg1 = run_reference({"missing:1"});
+  ASSERT_TRUE(leg1.alive()) << leg1.reason;
+  EXPECT_NEAR(leg1.fitness_m, 0.29, kDamagedToleranceM);
+  EXPECT_EQ(leg1.duty_factors[1], 0.0) << "a missing leg has duty factor 0";
+  const TrialResult leg4 = run_reference({"missing:4"});
+  ASSERT_TRUE(leg4.alive()) << leg4.reason;
+  EXPECT_NEAR(leg4.fitness_m, 0.26, kDamagedToleranceM);
+  EXPECT_EQ(leg4.duty_factors[4], 0.0);
+  const TrialResult both = run_reference({"missing:1,missing:4"});
+  ASSERT_TRUE(both.alive()) << both.reason;
+  EXPECT_NEAR(both.fitness_m, 0.0, kDamagedToleranceM);
+}
+
+TEST(HexapodCalibrationTest, ReferenceGaitWithACornerLegRemovedTouchesTheGround) {
+  for (const char* leg : {"missing:0", "missing:2", "missing:3", "missing:5"}) {
+    const TrialResult r = run_reference({leg});
+    EXPECT_EQ(r.status, TrialResult::Status::kDied) << leg;
+    EXPECT_THAT(r.reason, testing::HasSubstr("body touched the ground")) << leg;
+  }
+}
+
+TEST(HexapodEvaluatorTest, FirstContactSampleIsTakenBeforeAnyStep) {
+  // amplitude 0: every foot stays on the ground, yet the first sample (before any step) is 0,
+  // so the duty factor is 166/167 -> 0.99
+  const sim::RobotModel model = build_model(HexapodParams{}, Damage{});
+  HexapodEvaluator evaluator(model, sim::WorldConfig{}, EvalConfig{});
+  const std::vector<double> still(36, 0.0);
+  const TrialResult r = evaluator.run(still);
+  ASSERT_TRUE(r.alive()) << r.reason;
+  for (double d : r.duty_factors) {
+    EXPECT_DOUBLE_EQ(d, 0.99);
+  }
+  EXPECT_NEAR(r.fitness_m, 0.0, 0.01);
+  EXPECT_EQ(evaluator.plant().num_warnings(), 0);
+}
+
+TEST(HexapodEvaluatorTest, TrialsAreRepeatableAndStartFromTheSameSettledState) {
+  const sim::RobotModel model = build_model(HexapodParams{}, Damage{});
+  HexapodEvaluator evaluator(model, sim::WorldConfig{}, EvalConfig{});
+  std::vector<double> other(36, 0.5);
+  const TrialResult a = evaluator.run(reference_gait());
+  const TrialResult b = evaluator.run(other);
+  const TrialResult c = evaluator.run(reference_gait());
+  EXPECT_EQ(a.raw_displacement_m, c.raw_displacement_m) << "bitwise identical";
+  EXPECT_EQ(a.duty_factors, c.duty_factors);
+  EXPECT_NE(a.raw_displacement_m, b.raw_displacement_m);
+  EXPECT_GT(evaluator.num_settle_steps(), 100);
+  EXPECT_LE(evaluator.num_settle_steps(), 1000);
+}
+
+TEST(HexapodEvaluatorTest, ResultsDoNotDependOnTheThreadCount) {
+  const sim::RobotModel model = build_model(HexapodParams{}, Damage{});
+  std::vector<std::array<double, kNumParams>> params;
+  for (int i = 0; i < 8; ++i) {
+    std::array<double, kNumParams> p{};
+    for (int k = 0; k < kNumParams; ++k) {
+      p[static_cast<std::size_t>(k)] = static_cast<double>((i * 7 + k * 3) % 21) / 20.0;
+    }
+    params.push_back(p);
+  }
+  const auto one = evaluate_all(model, sim::WorldConfig{}, EvalConfig{}, params, 1);
+  const auto two = evaluate_all(model, sim::WorldConfig{}, EvalConfig{}, params, 2);
+  ASSERT_EQ(one.size(), params.size());
+  for (std::size_t i = 0; i < params.size(); ++i) {
+    EXPECT_EQ(one[i].status, two[i].status) << i;
+    EXPECT_EQ(one[i].raw_displacement_m, two[i].raw_displacement_m) << i;
+    EXPECT_EQ(one[i].duty_factors, two[i].duty_factors) << i;
+    EXPECT_EQ(one[i].num_steps, two[i].num_steps) << i;
+  }
+}
+
+TEST(HexapodEvaluatorTest, DeathStopsTheTrialEarly) {
+  const TrialResult r = run_reference({"missing:0"});
+  ASSERT_EQ(r.status, TrialResult::Status::kDied);
+  EXPECT_LT(r.num_steps, 334) << "no wasted steps once death is certain";
+}
+
+TEST(HexapodEvaluatorTest, AdaptationVariantScoresAFallAsZero) {
+  EvalConfig config;
+  config.variant = EvalConfig::Variant::kAdaptation;
+  const TrialResult r = run_reference({"missing:0"}, config);
+  ASSERT_TRUE(r.alive());
+  EXPECT_EQ(r.fitness_m, 0.0);
+  EXPECT_THAT(r.reason, testing::HasSubstr("scored 0"));
+  const TrialResult intact = run_reference({}, config);
+  ASSERT_TRUE(intact.alive());
+  EXPECT_NEAR(intact.fitness_m, kReferenceDistanceM, 0.1);
+}
+
+TEST(HexapodEvaluatorTest, EveryDamageKindBuildsAndRuns) {
+  for (const char* d : {"shortened:0", "shortened:3:0.3", "unpowered:1", "unpowered:3",
+                        "repaired:2", "missing:1,unpowered:4"}) {
+    const TrialResult r = run_reference({d});
+    EXPECT_NE(r.status, TrialResult::Status::kInvalid) << d << ": " << r.reason;
+    if (r.alive()) {
+      EXPECT_LT(r.fitness_m, kReferenceDistanceM) << d << " should hurt the reference gait";
+    }
+  }
+}
+
+TEST(HexapodEvaluatorTest, UphillIsHarderThanDownhill) {
+  sim::WorldConfig up;
+  up.slope_rad = 10.0 * std::numbers::pi / 180.0;
+  sim::WorldConfig down;
+  down.slope_rad = -10.0 * std::numbers::pi / 180.0;
+  const TrialResult u = run_reference({}, EvalConfig{}, up);
+  const TrialResult d = run_reference({}, EvalConfig{}, down);
+  ASSERT_TRUE(u.alive()) << u.reason;
+  ASSERT_TRUE(d.alive()) << d.reason;
+  EXPECT_LT(u.fitness_m, d.fitness_m);
+}
+
+TEST(HexapodEvaluatorTest, TelemetryRecordsEveryStepWithoutChangingTheResult) {
+  const sim::RobotModel model = build_model(HexapodParams{}, Damage{});
+  HexapodEvaluator evaluator(model, sim::WorldConfig{}, EvalConfig{});
+  const TrialResult plain = evaluator.run(reference_gait());
+  Telemetry t;
+  const TrialResult recorded = evaluator.run(reference_gait(), &t);
+  EXPECT_EQ(plain.raw_displacement_m, recorded.raw_displacement_m);
+  ASSERT_EQ(t.time_s.size(), 334u) << "5 s at 0.015 s";
+  ASSERT_EQ(t.foot_force_n.size(), t.time_s.size());
+  EXPECT_NEAR(t.time_s.back(), 334 * 0.015, 1e-4);
+  // standing, the ground carries the robot's weight on average
+  double mean_fz = 0.0;
+  for (const auto& f : t.foot_force_n) {
+    for (const auto& leg : f) {
+      mean_fz += leg.z() / static_cast<double>(t.foot_force_n.size());
+    }
+  }
+  EXPECT_NEAR(mean_fz, 3.16 * 9.81, 0.25 * 3.16 * 9.81);
+  // a foot with a force is a foot in contact
+  for (std::size_t s = 0; s < t.time_s.size(); ++s) {
+    for (std::size_t leg = 0; leg < 6; ++leg) {
+      if (!t.foot_contact[s][leg]) {
+        EXPECT_EQ(t.foot_force_n[s][leg].norm(), 0.0);
+      }
+    }
+  }
+}
+
+TEST(HexapodEvaluatorTest, InvalidParametersAreRejectedBeforeSimulating) {
+  const sim::RobotModel model = build_model(HexapodParams{}, Damage{});
+  HexapodEvaluator evaluator(model, sim::WorldConfig{}, EvalConfig{});
+  std::vector<double> p(36, 0.5);
+  p[3] = 2.0;
+  EXPECT_THROW((void)evaluator.run(p), std::invalid_argument);
+}
+
+TEST(HexapodEvaluatorTest, BadConfigsAreConfigErrors) {
+  const sim::RobotModel model = build_model(HexapodParams{}, Damage{});
+  EvalConfig config;
+  config.dt_s = -1.0;
+  EXPECT_THAT([&] { HexapodEvaluator e(model, sim::WorldConfig{}, config); },
+              testing::ThrowsMessage<ConfigError>(testing::HasSubstr("dt_s = -1")));
+  sim::WorldConfig world;
+  world.slope_rad = 2.0;
+  EXPECT_THAT([&] { HexapodEvaluator e(model, world, EvalConfig{}); },
+              testing::ThrowsMessage<ConfigError>(testing::HasSubstr("slope_rad = 2")));
+}
+
+}  // namespace
+}  // namespace ite::robots::hexapod

@@ -1,0 +1,119 @@
+#include "ite/sim/ode/ode_plant.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <ode/ode.h>
+
+#include <thread>
+#include <vector>
+
+#include "ite/core/error.hpp"
+#include "ite/robots/hexapod/model.hpp"
+#include "ite/sim/ode/engine_guard.hpp"
+#include "ite/sim/settle.hpp"
+
+namespace ite::sim::ode {
+namespace {
+
+RobotModel hexapod() {
+  return robots::hexapod::build_model(robots::hexapod::HexapodParams{}, {});
+}
+
+TEST(OdePlantTest, RobotFallsSettlesAndRestsOnItsFeet) {
+  const RobotModel model = hexapod();
+  auto plant = make_ode_plant(model, WorldConfig{});
+  const double z0 = plant->base_position().z();
+  const SettleResult s = settle(*plant, SettleConfig{});
+  ASSERT_TRUE(s.step.ok) << s.step.error;
+  EXPECT_TRUE(s.at_rest);
+  EXPECT_LT(plant->base_position().z(), z0 - 0.05) << "it dropped onto the ground";
+  EXPECT_GT(plant->base_position().z(), 0.1) << "standing on its legs";
+  EXPECT_LT(plant->base_linear_velocity().norm(), 0.05);
+  for (int leg = 0; leg < 6; ++leg) {
+    EXPECT_TRUE(plant->foot_in_contact(leg)) << leg;
+  }
+  EXPECT_FALSE(plant->flags().base_touched_ground);
+  EXPECT_FALSE(plant->flags().limbs_collided);
+  EXPECT_EQ(plant->num_warnings(), 0);
+}
+
+TEST(OdePlantTest, ResetReturnsToTheCapturedStateAndRolloutsAreBitwiseDeterministic) {
+  const RobotModel model = hexapod();
+  auto plant = make_ode_plant(model, WorldConfig{});
+  ASSERT_TRUE(settle(*plant, SettleConfig{}).step.ok);
+  plant->capture_initial_state();
+  const Eigen::Vector3d start = plant->base_position();
+  const auto rollout = [&] {
+    plant->reset();
+    EXPECT_EQ(plant->base_position(), start);
+    std::vector<double> targets(18, 0.0);
+    std::vector<Eigen::Vector3d> path;
+    for (int k = 0; k < 100; ++k) {
+      for (std::size_t j = 0; j < targets.size(); ++j) {
+        targets[j] = 0.3 * std::sin(0.1 * k + static_cast<double>(j));
+      }
+      plant->set_targets(targets);
+      EXPECT_TRUE(plant->step(0.015).ok);
+      path.push_back(plant->base_position());
+    }
+    return path;
+  };
+  const auto a = rollout();
+  const auto b = rollout();
+  EXPECT_EQ(a, b);
+  EXPECT_GT((a.back() - start).norm(), 1e-3) << "the robot moved";
+}
+
+TEST(OdePlantTest, ServoTracksItsTarget) {
+  const RobotModel model = hexapod();
+  auto plant = make_ode_plant(model, WorldConfig{});
+  ASSERT_TRUE(settle(*plant, SettleConfig{}).step.ok);
+  std::vector<double> targets(18, 0.0);
+  targets[0] = 0.3;  // hip of leg 0
+  plant->set_targets(targets);
+  for (int k = 0; k < 100; ++k) {
+    ASSERT_TRUE(plant->step(0.015).ok);
+  }
+  // velocity-limited at 6.28 rad/s, then proportional: it gets there within 1.5 s
+  EXPECT_NEAR(plant->joint_angle(0), 0.3, 0.02);
+}
+
+TEST(OdePlantTest, GuardTurnsAnOdeAssertionIntoAnErrorAndTheProcessGoesOn) {
+  init_engine();
+  const GuardResult r = run_guarded(
+      [](void*) {
+        dVector3 zero = {0.0, 0.0, 0.0};
+        dNormalize3(zero);  // ODE asserts on a zero vector
+      },
+      nullptr);
+  EXPECT_FALSE(r.ok);
+  EXPECT_THAT(r.error, testing::HasSubstr("ODE"));
+  const GuardResult fine = run_guarded([](void*) {}, nullptr);
+  EXPECT_TRUE(fine.ok);
+  // and a plant still works afterwards, also on another thread
+  std::thread t([] {
+    const RobotModel model = hexapod();
+    auto plant = make_ode_plant(model, WorldConfig{});
+    EXPECT_TRUE(plant->step(0.001).ok);
+  });
+  t.join();
+}
+
+TEST(OdePlantTest, InvalidWorldConfigIsAConfigError) {
+  const RobotModel model = hexapod();
+  WorldConfig c;
+  c.max_contacts_per_pair = 0;
+  EXPECT_THAT([&] { (void)make_ode_plant(model, c); },
+              testing::ThrowsMessage<ConfigError>(testing::HasSubstr("max_contacts_per_pair")));
+}
+
+TEST(OdePlantTest, InvalidModelIsRejectedBeforeOdeSeesIt) {
+  RobotModel model = hexapod();
+  model.bodies[3].mass_kg = -1.0;
+  EXPECT_THAT([&] { (void)make_ode_plant(model, WorldConfig{}); },
+              testing::ThrowsMessage<std::invalid_argument>(testing::HasSubstr("mass")));
+}
+
+}  // namespace
+}  // namespace ite::sim::ode
