@@ -11,6 +11,7 @@ option(ITE_WITH_ODE "Build the ODE physics backend and the hexapod" ON)
 option(ITE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ITE_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(ITE_WERROR "Treat warnings as errors" OFF)
+set(ITE_EXCLUDE "" CACHE STRING "Optional modules (qd-extra, gp) to leave out while they are developed")
 option(ITE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)

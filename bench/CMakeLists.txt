@@ -10,7 +10,7 @@ if(ITE_WITH_ODE)
 endif()
 # module benchmarks declare themselves in bench/<module>.cmake
 foreach(module qd gp)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}.cmake)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}.cmake AND NOT ${module} IN_LIST ITE_EXCLUDE)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${module}.cmake)
   endif()
 endforeach()

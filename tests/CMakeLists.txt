@@ -17,7 +17,7 @@ endfunction()
 
 add_subdirectory(core)
 foreach(module qd gp)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt AND NOT ${module} IN_LIST ITE_EXCLUDE)
     add_subdirectory(${module})
   endif()
 endforeach()
