@@ -1,3 +1,13 @@
-add_library(ite_qd INTERFACE)
+add_library(ite_qd
+  archive.cpp
+  cvt.cpp
+  emitter.cpp
+  grid.cpp
+  iso_line_emitter.cpp
+  kd_tree.cpp
+  map_elites.cpp
+  polynomial_emitter.cpp
+  sampled_emitter.cpp
+  stats.cpp)
 add_library(ite::qd ALIAS ite_qd)
-target_link_libraries(ite_qd INTERFACE ite::core)
+target_link_libraries(ite_qd PUBLIC ite::core Threads::Threads PRIVATE ite_warnings)

@@ -1,0 +1,18 @@
+#include "ite/qd/emitter.hpp"
+
+#include <string>
+
+#include "ite/core/check.hpp"
+
+namespace ite::qd {
+
+void check_parent_archive(const Archive& archive, std::size_t genome_dim, const char* where) {
+  ITE_CHECK(archive.num_elites() > 0, std::string(where) + ": the archive is empty, expected "
+                                          "at least one elite to draw parents from");
+  ITE_CHECK(archive.genome_dim() == genome_dim,
+            std::string(where) + ": the archive's genomes have "
+                + std::to_string(archive.genome_dim()) + " entries, expected "
+                + std::to_string(genome_dim) + " (the emitter's genome_dim)");
+}
+
+}  // namespace ite::qd

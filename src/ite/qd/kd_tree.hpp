@@ -1,0 +1,52 @@
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace ite::qd {
+
+/// A static k-d tree over a set of points, for exact nearest-neighbour queries (the CVT's
+/// descriptor -> cell conversion and its Lloyd iterations).
+///
+/// The tree splits each range at the median along the dimension of largest spread, ordering
+/// points by (coordinate, original index), and stops at small leaves that are scanned. A query
+/// returns exactly what a brute-force scan over the points in their original order returns,
+/// with ties (equal squared distance) going to the lowest original index.
+class KdTree {
+ public:
+  /// An empty tree (no queries possible).
+  KdTree() = default;
+
+  /// @param points row-major, `num_points x num_dims` (copied)
+  /// @param num_dims the dimension, >= 1
+  /// @throws std::invalid_argument when num_dims is 0, the size is not a multiple of it, or a
+  ///         coordinate is not finite
+  KdTree(std::span<const double> points, std::size_t num_dims);
+
+  [[nodiscard]] std::size_t size() const { return index_.size(); }
+
+  [[nodiscard]] std::size_t num_dims() const { return num_dims_; }
+
+  /// @param query size `num_dims()`, finite
+  /// @returns the original index of the nearest point (Euclidean; ties to the lowest index)
+  /// @throws std::invalid_argument when the tree is empty, the size is wrong or a coordinate
+  ///         is not finite
+  [[nodiscard]] std::size_t nearest(std::span<const double> query) const;
+
+ private:
+  static constexpr std::size_t kLeafSize = 8;
+
+  void build(std::size_t lo, std::size_t hi, const std::vector<double>& points);
+
+  void search(std::size_t lo, std::size_t hi, const double* query, double& best_squared_distance,
+              std::size_t& best_index) const;
+
+  std::size_t num_dims_{0};
+  std::vector<double> points_;        // in tree order, row-major
+  std::vector<std::size_t> index_;    // tree position -> original index
+  std::vector<std::uint32_t> split_;  // tree position of a node's median -> split dimension
+};
+
+}  // namespace ite::qd
