@@ -92,7 +92,9 @@ LloydResult lloyd(std::span<const double> samples, std::size_t num_dims,
           const std::size_t end = std::min(num_samples, (chunk + 1) * kAssignChunk);
           for (std::size_t j = chunk * kAssignChunk; j < end; ++j) {
             const std::span<const double> x = samples.subspan(j * num_dims, num_dims);
-            const std::size_t c = tree.nearest(x);
+            // the previous assignment seeds the search bound (same answer, much faster)
+            const std::size_t c =
+                previous[j] == kUnassigned ? tree.nearest(x) : tree.nearest(x, previous[j]);
             double sum = 0.0;
             for (std::size_t k = 0; k < num_dims; ++k) {
               const double diff = x[k] - result.centroids[c * num_dims + k];

@@ -1,6 +1,7 @@
 #include "ite/qd/kd_tree.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -24,7 +25,9 @@ KdTree::KdTree(std::span<const double> points, std::size_t num_dims) : num_dims_
   split_.assign(n, 0);
   build(0, n, original);
   points_.resize(points.size());
+  position_.resize(n);
   for (std::size_t pos = 0; pos < n; ++pos) {
+    position_[index_[pos]] = pos;
     std::copy_n(original.begin() + static_cast<std::ptrdiff_t>(index_[pos] * num_dims), num_dims,
                 points_.begin() + static_cast<std::ptrdiff_t>(pos * num_dims));
   }
@@ -65,19 +68,23 @@ void KdTree::build(std::size_t lo, std::size_t hi, const std::vector<double>& po
   build(mid + 1, hi, points);
 }
 
-void KdTree::search(std::size_t lo, std::size_t hi, const double* query,
-                    double& best_squared_distance, std::size_t& best_index) const {
+double KdTree::squared_distance(std::size_t pos, const double* query) const {
+  const double* p = points_.data() + pos * num_dims_;
+  double sum = 0.0;
+  for (std::size_t k = 0; k < num_dims_; ++k) {
+    const double diff = query[k] - p[k];
+    sum += diff * diff;
+  }
+  return sum;
+}
+
+void KdTree::search(std::size_t lo, std::size_t hi, double rd, Query& q) const {
   const auto visit = [&](std::size_t pos) {
-    const double* p = points_.data() + pos * num_dims_;
-    double sum = 0.0;
-    for (std::size_t k = 0; k < num_dims_; ++k) {
-      const double diff = query[k] - p[k];
-      sum += diff * diff;
-    }
+    const double d = squared_distance(pos, q.point);
     const std::size_t original = index_[pos];
-    if (sum < best_squared_distance || (sum == best_squared_distance && original < best_index)) {
-      best_squared_distance = sum;
-      best_index = original;
+    if (d < q.best_squared_distance || (d == q.best_squared_distance && original < q.best_index)) {
+      q.best_squared_distance = d;
+      q.best_index = original;
     }
   };
   if (hi - lo <= kLeafSize) {
@@ -89,31 +96,67 @@ void KdTree::search(std::size_t lo, std::size_t hi, const double* query,
   const std::size_t mid = lo + (hi - lo) / 2;
   visit(mid);
   const std::uint32_t dim = split_[mid];
-  const double diff = query[dim] - points_[mid * num_dims_ + dim];
-  // points left of mid have coordinate <= the median's, points right of it >=
-  if (diff < 0.0) {
-    search(lo, mid, query, best_squared_distance, best_index);
-    if (diff * diff <= best_squared_distance) {
-      search(mid + 1, hi, query, best_squared_distance, best_index);
-    }
+  const double diff = q.point[dim] - points_[mid * num_dims_ + dim];
+  // points left of mid have coordinate <= the median's, points right of it >=; the far side's
+  // box is at least |diff| away along dim (<= keeps equal-distance, lower-index candidates)
+  const bool left_first = diff < 0.0;
+  if (left_first) {
+    search(lo, mid, rd, q);
   } else {
-    search(mid + 1, hi, query, best_squared_distance, best_index);
-    if (diff * diff <= best_squared_distance) {
-      search(lo, mid, query, best_squared_distance, best_index);
+    search(mid + 1, hi, rd, q);
+  }
+  const double old_offset = q.offsets[dim];
+  const double far_rd = rd - old_offset * old_offset + diff * diff;
+  if (far_rd <= q.best_squared_distance) {
+    q.offsets[dim] = diff;
+    if (left_first) {
+      search(mid + 1, hi, far_rd, q);
+    } else {
+      search(lo, mid, far_rd, q);
     }
+    q.offsets[dim] = old_offset;
   }
 }
 
-std::size_t KdTree::nearest(std::span<const double> query) const {
+void KdTree::check_query(std::span<const double> query) const {
   ITE_CHECK(!index_.empty(), "KdTree::nearest: the tree is empty");
   ITE_CHECK(query.size() == num_dims_, "KdTree::nearest: query has " + std::to_string(query.size())
                                            + " entries, expected " + std::to_string(num_dims_));
   ITE_CHECK(std::all_of(query.begin(), query.end(), [](double x) { return std::isfinite(x); }),
             "KdTree::nearest: the query has a non-finite coordinate");
-  double best_squared_distance = std::numeric_limits<double>::infinity();
-  std::size_t best_index = std::numeric_limits<std::size_t>::max();
-  search(0, index_.size(), query.data(), best_squared_distance, best_index);
-  return best_index;
+}
+
+std::size_t KdTree::run_query(std::span<const double> query, double best_squared_distance,
+                              std::size_t best_index) const {
+  // per-dimension offsets on the stack for small dimensions
+  constexpr std::size_t kStackDims = 32;
+  std::array<double, kStackDims> stack{};
+  std::vector<double> heap;
+  double* offsets = stack.data();
+  if (num_dims_ > kStackDims) {
+    heap.assign(num_dims_, 0.0);
+    offsets = heap.data();
+  }
+  Query q{.point = query.data(),
+          .offsets = offsets,
+          .best_squared_distance = best_squared_distance,
+          .best_index = best_index};
+  search(0, index_.size(), 0.0, q);
+  return q.best_index;
+}
+
+std::size_t KdTree::nearest(std::span<const double> query) const {
+  check_query(query);
+  return run_query(query, std::numeric_limits<double>::infinity(),
+                   std::numeric_limits<std::size_t>::max());
+}
+
+std::size_t KdTree::nearest(std::span<const double> query, std::size_t hint) const {
+  check_query(query);
+  ITE_CHECK(hint < index_.size(), "KdTree::nearest: hint " + std::to_string(hint)
+                                      + " out of range, expected [0, "
+                                      + std::to_string(index_.size()) + ")");
+  return run_query(query, squared_distance(position_[hint], query.data()), hint);
 }
 
 }  // namespace ite::qd

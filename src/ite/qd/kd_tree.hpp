@@ -35,17 +35,40 @@ class KdTree {
   ///         is not finite
   [[nodiscard]] std::size_t nearest(std::span<const double> query) const;
 
+  /// The same as `nearest(query)`, faster when `hint` is close to the answer (e.g. the previous
+  /// assignment of a sample in Lloyd's algorithm): the hint only seeds the search bound.
+  /// @param query size `num_dims()`, finite
+  /// @param hint a point index in [0, size())
+  /// @returns exactly `nearest(query)`
+  /// @throws std::invalid_argument as `nearest`, or when the hint is out of range
+  [[nodiscard]] std::size_t nearest(std::span<const double> query, std::size_t hint) const;
+
  private:
   static constexpr std::size_t kLeafSize = 8;
 
   void build(std::size_t lo, std::size_t hi, const std::vector<double>& points);
 
-  void search(std::size_t lo, std::size_t hi, const double* query, double& best_squared_distance,
-              std::size_t& best_index) const;
+  struct Query {
+    const double* point{nullptr};
+    double* offsets{nullptr};  // per-dimension distance from the query to the current box
+    double best_squared_distance{0.0};
+    std::size_t best_index{0};
+  };
+
+  void check_query(std::span<const double> query) const;
+
+  [[nodiscard]] std::size_t run_query(std::span<const double> query, double best_squared_distance,
+                                      std::size_t best_index) const;
+
+  // rd: squared distance from the query to the box of [lo, hi) (Arya & Mount's incremental bound)
+  void search(std::size_t lo, std::size_t hi, double rd, Query& q) const;
+
+  [[nodiscard]] double squared_distance(std::size_t pos, const double* query) const;
 
   std::size_t num_dims_{0};
   std::vector<double> points_;        // in tree order, row-major
   std::vector<std::size_t> index_;    // tree position -> original index
+  std::vector<std::size_t> position_; // original index -> tree position
   std::vector<std::uint32_t> split_;  // tree position of a node's median -> split dimension
 };
 
