@@ -71,8 +71,9 @@ void BM_EvaluationRandom(benchmark::State& state) {
     benchmark::DoNotOptimize(r);
   }
   state.SetItemsProcessed(state.iterations());
-  state.counters["steps_per_eval"] = benchmark::Counter(
-      static_cast<double>(steps) / static_cast<double>(state.iterations()));
+  state.counters["steps_per_eval"] =
+      benchmark::Counter(static_cast<double>(steps) / static_cast<double>(state.iterations()),
+                         benchmark::Counter::kAvgThreads);
 }
 BENCHMARK(BM_EvaluationRandom)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_EvaluationRandom)->Unit(benchmark::kMillisecond)->UseRealTime()->Threads(2);

@@ -38,6 +38,7 @@ struct EvalOptions {
   bool quiet{false};
   bool bench{false};
   std::string variant{"map"};
+  double dt_s{0.0};
 };
 
 const char* status_name(hx::TrialResult::Status s) {
@@ -118,6 +119,11 @@ void run_eval(const EvalOptions& opt) {
     throw ConfigError(fmt::format("--variant '{}': expected 'map' or 'adaptation'", opt.variant));
   }
   sim::WorldConfig world;
+  if (opt.dt_s != 0.0) {
+    // the same protocol and the same contact spring and damper at another step
+    world = world.with_contact_time_step(config.dt_s, opt.dt_s);
+    config = config.with_time_step(opt.dt_s);
+  }
   world.slope_rad = opt.slope_deg * std::numbers::pi / 180.0;
   const sim::RobotModel model = hx::build_model(hx::HexapodParams{}, damage);
 
@@ -215,6 +221,10 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--variant", opt->variant,
                   "map (2015 map creation: death rules) or adaptation (2015 adaptation "
                   "simulator: a fall scores 0)");
+  cmd->add_option("--dt", opt->dt_s,
+                  "physics step in s (default: the 2015 simulator's 0.015; for convergence "
+                  "studies: it must divide 0.03; contacts stay sampled every 0.03 s and the "
+                  "contact's spring and damper constants are kept)");
   cmd->add_flag("--json", opt->json, "one JSON object per controller and line");
   cmd->add_flag("--quiet", opt->quiet, "no progress on stderr");
   cmd->add_flag("--bench", opt->bench, "report timing (evaluations per second) on stderr");

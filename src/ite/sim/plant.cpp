@@ -45,4 +45,15 @@ void WorldConfig::validate() const {
           "servo.dead_band_rad_s", servo.dead_band_rad_s, ">= 0");
 }
 
+WorldConfig WorldConfig::with_contact_time_step(double from_dt_s, double to_dt_s) const {
+  require(std::isfinite(from_dt_s) && from_dt_s > 0.0, "from_dt_s", from_dt_s, "> 0");
+  require(std::isfinite(to_dt_s) && to_dt_s > 0.0, "to_dt_s", to_dt_s, "> 0");
+  const double kp = contact_soft_erp / (from_dt_s * contact_soft_cfm);
+  const double kd = (1.0 - contact_soft_erp) / contact_soft_cfm;
+  WorldConfig c = *this;
+  c.contact_soft_erp = to_dt_s * kp / (to_dt_s * kp + kd);
+  c.contact_soft_cfm = 1.0 / (to_dt_s * kp + kd);
+  return c;
+}
+
 }  // namespace ite::sim

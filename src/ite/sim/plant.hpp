@@ -32,6 +32,11 @@ struct WorldConfig {
 
   /// @throws ite::ConfigError naming the field, value and expected range
   void validate() const;
+
+  /// ODE's soft contact is a spring and damper whose constants depend on the step:
+  /// kp = ERP / (dt CFM), kd = (1 - ERP) / CFM. Returns this config with the contact ERP and CFM
+  /// that give the same kp and kd at `to_dt_s` as this config has at `from_dt_s`.
+  [[nodiscard]] WorldConfig with_contact_time_step(double from_dt_s, double to_dt_s) const;
 };
 
 /// Outcome of one physics step. A failed step leaves the plant unusable until `reset()`.

@@ -202,3 +202,32 @@ TEST(HexapodEvaluatorTest, BadConfigsAreConfigErrors) {
 
 }  // namespace
 }  // namespace ite::robots::hexapod
+
+namespace ite::robots::hexapod {
+namespace {
+
+TEST(HexapodEvaluatorTest, AnotherTimeStepKeepsTheProtocolAndTheContactSpring) {
+  const EvalConfig base;
+  const EvalConfig fine = base.with_time_step(0.003);
+  EXPECT_DOUBLE_EQ(fine.dt_s, 0.003);
+  EXPECT_EQ(fine.contact_sample_period_steps, 10) << "still every 0.03 s";
+  EXPECT_DOUBLE_EQ(fine.final_settle.dt_s, 0.003);
+  EXPECT_EQ(fine.final_settle.num_still_steps, 150) << "30 steps of 0.015 s = 0.45 s";
+  EXPECT_NEAR(fine.final_settle.threshold_m, 2e-5, 1e-15) << "the same rest speed";
+  EXPECT_THROW((void)base.with_time_step(0.007), ConfigError) << "0.007 does not divide 0.03";
+
+  const sim::WorldConfig w;
+  const sim::WorldConfig v = w.with_contact_time_step(0.015, 0.003);
+  const auto kp = [](const sim::WorldConfig& c, double dt) {
+    return c.contact_soft_erp / (dt * c.contact_soft_cfm);
+  };
+  const auto kd = [](const sim::WorldConfig& c) {
+    return (1.0 - c.contact_soft_erp) / c.contact_soft_cfm;
+  };
+  EXPECT_NEAR(kp(v, 0.003), kp(w, 0.015), 1e-9 * kp(w, 0.015));
+  EXPECT_NEAR(kd(v), kd(w), 1e-9 * kd(w));
+  EXPECT_NEAR(kp(w, 0.015), 0.1 / (0.015 * 0.001), 1e-9);
+}
+
+}  // namespace
+}  // namespace ite::robots::hexapod

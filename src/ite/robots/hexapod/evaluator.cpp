@@ -67,6 +67,25 @@ void EvalConfig::validate() const {
           ">= 0");
 }
 
+EvalConfig EvalConfig::with_time_step(double new_dt_s) const {
+  require(std::isfinite(new_dt_s) && new_dt_s > 0.0 && new_dt_s <= 0.1, "dt_s", new_dt_s,
+          "a value in (0, 0.1]");
+  const double sample_period_s = dt_s * contact_sample_period_steps;
+  const double steps_per_sample = sample_period_s / new_dt_s;
+  require(std::abs(steps_per_sample - std::round(steps_per_sample)) < 1e-9, "dt_s", new_dt_s,
+          fmt::format("a step that divides the contact sampling period ({} s)", sample_period_s));
+  EvalConfig c = *this;
+  const double ratio = new_dt_s / dt_s;
+  c.dt_s = new_dt_s;
+  c.contact_sample_period_steps = static_cast<int>(std::lround(steps_per_sample));
+  c.final_settle.dt_s = final_settle.dt_s * ratio;
+  c.final_settle.threshold_m = final_settle.threshold_m * ratio;
+  c.final_settle.num_still_steps =
+      static_cast<int>(std::lround(final_settle.num_still_steps / ratio));
+  c.final_settle.max_steps = static_cast<int>(std::lround(final_settle.max_steps / ratio));
+  return c;
+}
+
 void Telemetry::clear() {
   time_s.clear();
   base_position_m.clear();

@@ -43,6 +43,12 @@ struct EvalConfig {
 
   /// @throws ite::ConfigError naming the field, value and expected range
   void validate() const;
+
+  /// The same protocol with another physics step: contacts still sampled every 0.03 s, the
+  /// final settle's step, per-step threshold and still-step count scaled so that it tests the
+  /// same rest speed over the same time. For convergence studies (the 2015 step is 0.015 s).
+  /// @throws ite::ConfigError if dt_s is not positive or 0.03 s is not a multiple of it
+  [[nodiscard]] EvalConfig with_time_step(double new_dt_s) const;
 };
 
 /// Everything recorded during one trial, for descriptors beyond the duty factor. One sample per
