@@ -231,3 +231,40 @@ TEST(HexapodEvaluatorTest, AnotherTimeStepKeepsTheProtocolAndTheContactSpring) {
 
 }  // namespace
 }  // namespace ite::robots::hexapod
+
+namespace ite::robots::hexapod {
+namespace {
+
+// legs of 10 ug make ODE's LCP solver hit an internal assertion within a few steps
+HexapodParams featherweight_legs() {
+  HexapodParams p;
+  p.coxa.mass_kg = 1e-8;
+  p.femur.mass_kg = 1e-8;
+  p.tibia.mass_kg = 1e-8;
+  return p;
+}
+
+TEST(HexapodEvaluatorTest, AnOdeAssertionMarksTheTrialInvalidAndTheEvaluatorGoesOn) {
+  const sim::RobotModel model = build_model(featherweight_legs(), Damage{});
+  EvalConfig config;
+  config.initial_settle.max_steps = 0;  // start the trial from the drop
+  HexapodEvaluator evaluator(model, sim::WorldConfig{}, config);
+  const TrialResult r = evaluator.run(reference_gait());
+  EXPECT_EQ(r.status, TrialResult::Status::kInvalid);
+  EXPECT_THAT(r.reason, testing::HasSubstr("ODE assertion"));
+  EXPECT_LT(r.num_steps, 334);
+  // the plant rebuilt its world: the same trial fails the same way, it does not crash
+  const TrialResult again = evaluator.run(reference_gait());
+  EXPECT_EQ(again.status, TrialResult::Status::kInvalid);
+  EXPECT_EQ(again.num_steps, r.num_steps);
+  EXPECT_EQ(again.reason, r.reason);
+}
+
+TEST(HexapodEvaluatorTest, AnOdeAssertionWhileSettlingIsASimError) {
+  const sim::RobotModel model = build_model(featherweight_legs(), Damage{});
+  EXPECT_THAT([&] { HexapodEvaluator e(model, sim::WorldConfig{}, EvalConfig{}); },
+              testing::ThrowsMessage<SimError>(testing::HasSubstr("failed to settle: ODE")));
+}
+
+}  // namespace
+}  // namespace ite::robots::hexapod

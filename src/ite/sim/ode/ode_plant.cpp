@@ -433,20 +433,35 @@ class OdePlant final : public Plant {
     if (world_ == nullptr) {
       return;
     }
-    if (space_ != nullptr) {
-      dSpaceDestroy(space_);
-    }
-    dJointGroupDestroy(contact_group_);
-    if (joint_group_ != nullptr) {
-      dJointGroupDestroy(joint_group_);
-    }
-    dWorldSetStepThreadingImplementation(world_, nullptr, nullptr);
-    dWorldDestroy(world_);  // destroys the bodies and the remaining joints
-    dThreadingFreeImplementation(threading_);
+    // after a failed step ODE's internals (the threading implementation's job list, the step
+    // arena) may be mid-operation and assert on destruction: destroy under the guard, and leak
+    // what cannot be destroyed rather than abort
+    const GuardResult guarded = run_guarded(
+        [](void* self) {
+          auto* p = static_cast<OdePlant*>(self);
+          if (p->space_ != nullptr) {
+            dSpaceDestroy(p->space_);
+            p->space_ = nullptr;
+          }
+          dJointGroupDestroy(p->contact_group_);
+          if (p->joint_group_ != nullptr) {
+            dJointGroupDestroy(p->joint_group_);
+            p->joint_group_ = nullptr;
+          }
+          dWorldSetStepThreadingImplementation(p->world_, nullptr, nullptr);
+          dWorldDestroy(p->world_);  // destroys the bodies and the remaining joints
+          p->world_ = nullptr;
+          if (!p->broken_) {
+            dThreadingFreeImplementation(p->threading_);
+          }
+          p->threading_ = nullptr;
+        },
+        this);
+    num_warnings_ += guarded.num_warnings;
     world_ = nullptr;
-    threading_ = nullptr;
     space_ = nullptr;
     joint_group_ = nullptr;
+    threading_ = nullptr;
     std::fill(bodies_.begin(), bodies_.end(), nullptr);
   }
 
