@@ -1,1 +1,5 @@
 ite_add_test(NAME sim_test SOURCES ode_plant_test.cpp LIBS ite::hexapod PkgConfig::ODE LABELS unit)
+if(NOT ITE_SANITIZE)
+  ite_add_test(NAME step_allocation_test SOURCES step_allocation_test.cpp LIBS ite::hexapod
+               LABELS unit)
+endif()

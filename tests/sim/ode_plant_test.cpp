@@ -117,3 +117,31 @@ TEST(OdePlantTest, InvalidModelIsRejectedBeforeOdeSeesIt) {
 
 }  // namespace
 }  // namespace ite::sim::ode
+
+namespace ite::sim::ode {
+namespace {
+
+TEST(OdePlantTest, HashAndSimpleSpacesGiveBitwiseIdenticalRollouts) {
+  const RobotModel model = hexapod();
+  const auto rollout = [&](WorldConfig::Space space) {
+    WorldConfig c;
+    c.space = space;
+    auto plant = make_ode_plant(model, c);
+    EXPECT_TRUE(settle(*plant, SettleConfig{}).step.ok);
+    std::vector<double> targets(18, 0.0);
+    std::vector<Eigen::Vector3d> path;
+    for (int k = 0; k < 200; ++k) {
+      for (std::size_t j = 0; j < targets.size(); ++j) {
+        targets[j] = 0.4 * std::sin(0.07 * k + 1.3 * static_cast<double>(j));
+      }
+      plant->set_targets(targets);
+      EXPECT_TRUE(plant->step(0.015).ok);
+      path.push_back(plant->base_position());
+    }
+    return path;
+  };
+  EXPECT_EQ(rollout(WorldConfig::Space::kSimple), rollout(WorldConfig::Space::kHash));
+}
+
+}  // namespace
+}  // namespace ite::sim::ode

@@ -27,6 +27,11 @@ struct WorldConfig {
   double contact_soft_erp{0.1};
   double contact_soft_cfm{0.001};
   int max_contacts_per_pair{10};
+  /// collision space. The 2015 simulator used a hash space; for this robot a simple space finds
+  /// the same pairs in the same order (byte-identical results on the calibration controllers)
+  /// without the hash space's allocation in every collision pass (docs/hexapod.md)
+  enum class Space { kSimple, kHash };
+  Space space{Space::kSimple};
   double contact_max_correcting_velocity_m_s{100.0};
   ServoConfig servo;
 

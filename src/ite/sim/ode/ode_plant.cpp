@@ -327,7 +327,8 @@ class OdePlant final : public Plant {
   }
 
   void create_robot() {
-    space_ = dHashSpaceCreate(nullptr);
+    space_ = (config_.space == WorldConfig::Space::kHash) ? dHashSpaceCreate(nullptr)
+                                                          : dSimpleSpaceCreate(nullptr);
     joint_group_ = dJointGroupCreate(0);
     const double s = config_.slope_rad;
     ground_ = dCreatePlane(space_, 0.0, std::sin(-s), std::cos(-s), 0.0);

@@ -1,0 +1,74 @@
+// The step loop allocates nothing once warmed up: the contact joint group and ODE's step arena
+// keep their memory, and the plant preallocates everything it touches. This binary interposes
+// malloc/calloc/realloc (glibc resolves ODE's calls to ours) to count them; it is not built
+// under the sanitizers, which interpose malloc themselves.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstddef>
+#include <vector>
+
+#include "ite/robots/hexapod/controller.hpp"
+#include "ite/robots/hexapod/model.hpp"
+#include "ite/sim/ode/ode_plant.hpp"
+#include "ite/sim/settle.hpp"
+
+extern "C" void* __libc_malloc(std::size_t size);
+extern "C" void* __libc_calloc(std::size_t n, std::size_t size);
+extern "C" void* __libc_realloc(void* p, std::size_t size);
+
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+extern "C" void* malloc(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(size);
+}
+
+extern "C" void* calloc(std::size_t n, std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_calloc(n, size);
+}
+
+extern "C" void* realloc(void* p, std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_realloc(p, size);
+}
+
+namespace ite::sim::ode {
+namespace {
+
+namespace hx = robots::hexapod;
+
+TEST(StepAllocationTest, NoAllocationInTheStepLoopAfterWarmUp) {
+  const RobotModel model = hx::build_model(hx::HexapodParams{}, hx::Damage{});
+  auto plant = make_ode_plant(model, WorldConfig{});
+  ASSERT_TRUE(settle(*plant, SettleConfig{}).step.ok);
+  plant->capture_initial_state();
+  const hx::HexapodController controller(hx::reference_gait());
+  std::array<double, hx::kNumJoints> targets{};
+  const auto trial = [&](int steps) {
+    plant->reset();
+    for (int k = 0; k < steps; ++k) {
+      controller.targets(hx::HexapodController::sample_index(0.015f * static_cast<float>(k)),
+                         targets);
+      plant->set_targets(targets);
+      ASSERT_TRUE(plant->step(0.015).ok);
+    }
+  };
+  trial(334);  // warm-up: the arenas reach their size
+  plant->reset();
+  const long before = g_allocations.load();
+  for (int k = 0; k < 334; ++k) {
+    controller.targets(hx::HexapodController::sample_index(0.015f * static_cast<float>(k)),
+                       targets);
+    plant->set_targets(targets);
+    ASSERT_TRUE(plant->step(0.015).ok);
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0) << "allocations during 334 steps";
+  EXPECT_GT(before, 0) << "the counter works";
+}
+
+}  // namespace
+}  // namespace ite::sim::ode
