@@ -176,6 +176,26 @@ TEST(ArchiveTest, StatsOnAHandBuiltArchive) {
   EXPECT_NEAR(odd.median_fitness, 3.0, kStatsTolerance);
   EXPECT_NEAR(odd.mean_fitness, 18.0 / 5.0, kStatsTolerance);
   EXPECT_NEAR(odd.best_fitness, 10.0, kStatsTolerance);
+  const ArchiveStats quick = archive.stats(/*with_median=*/false);
+  EXPECT_TRUE(std::isnan(quick.median_fitness));
+  EXPECT_EQ(quick.best_fitness, odd.best_fitness);
+  EXPECT_EQ(quick.mean_fitness, odd.mean_fitness);
+  EXPECT_EQ(quick.qd_score, odd.qd_score);
+  EXPECT_EQ(quick.coverage, odd.coverage);
+}
+
+TEST(ArchiveTest, StatsFollowReplacementsThatLowerTheBest) {
+  // kPaper can replace the best elite by a slightly worse, more central one
+  Archive archive = paper_archive();
+  ASSERT_EQ(add(archive, 0.0, 1.0, 0.6), AddStatus::kNew);
+  ASSERT_EQ(add(archive, 0.0, 0.5, 0.0), AddStatus::kNew);
+  ASSERT_EQ(add(archive, 0.0, 0.97, 0.5), AddStatus::kImproved);
+  const ArchiveStats s = archive.stats();
+  EXPECT_NEAR(s.best_fitness, 0.97, kStatsTolerance);
+  EXPECT_NEAR(s.mean_fitness, (0.97 + 0.5) / 2.0, kStatsTolerance);
+  archive.clear();
+  EXPECT_EQ(archive.stats().num_elites, 0);
+  EXPECT_EQ(archive.stats().qd_score, 0.0);
 }
 
 TEST(ArchiveTest, FilledCellsAndIterationAreInCellOrder) {
@@ -270,6 +290,8 @@ TEST(ArchiveTest, RestorePutsBackExactlyTheSavedElites) {
   for (int i = 0; i < 100; ++i) {
     ASSERT_EQ(restored.sample_elite(a), original.sample_elite(b));
   }
+  EXPECT_EQ(restored.stats().qd_score, original.stats().qd_score);
+  EXPECT_EQ(restored.stats().median_fitness, original.stats().median_fitness);
   restored.clear();
   EXPECT_EQ(restored.num_elites(), 0);
   EXPECT_EQ(restored.genome_dim(), 0U);

@@ -37,6 +37,7 @@ Archive::Archive(CellSpace cells, ArchiveConfig config)
   const auto n = static_cast<std::size_t>(num_cells_);
   elites_.resize(n);
   filled_.assign(n, 0);
+  fitness_.assign(n, 0.0);
   fenwick_.assign(n + 1, 0);
   fenwick_top_ = 1;
   while (fenwick_top_ * 2 <= num_cells_) {
@@ -77,6 +78,7 @@ void Archive::store(std::int64_t cell_index, std::span<const double> genome, dou
   // assign() reuses the slot's capacity: no allocation once the cell has held an elite
   slot.genome.assign(genome.begin(), genome.end());
   slot.fitness = fitness;
+  fitness_[c] = fitness;
   slot.descriptor.assign(descriptor.begin(), descriptor.end());
   slot.cell_index = cell_index;
   slot.evaluation_index = evaluation_index;
@@ -142,6 +144,7 @@ void Archive::clear() {
     e = Elite{};
   }
   std::fill(filled_.begin(), filled_.end(), std::uint8_t{0});
+  std::fill(fitness_.begin(), fitness_.end(), 0.0);
   std::fill(fenwick_.begin(), fenwick_.end(), std::int64_t{0});
   num_elites_ = 0;
   genome_dim_ = 0;
@@ -182,28 +185,37 @@ const Elite& Archive::sample_elite(Rng& rng) const {
   return elites_[pos];
 }
 
-ArchiveStats Archive::stats() const {
+ArchiveStats Archive::stats(bool with_median) const {
   ArchiveStats s;
   s.num_elites = num_elites_;
   s.coverage = coverage();
   if (num_elites_ == 0) {
     return s;
   }
-  std::vector<double> fitness;
-  fitness.reserve(static_cast<std::size_t>(num_elites_));
   double sum = 0.0;
   double qd_score = 0.0;
   double best = -std::numeric_limits<double>::infinity();
-  for_each_elite([&](const Elite& e) {
-    fitness.push_back(e.fitness);
-    sum += e.fitness;
-    qd_score += e.fitness - config_.qd_score_offset;
-    best = std::max(best, e.fitness);
-  });
+  for (std::size_t c = 0; c < fitness_.size(); ++c) {
+    if (filled_[c] != 0) {
+      const double f = fitness_[c];
+      sum += f;
+      qd_score += f - config_.qd_score_offset;
+      best = std::max(best, f);
+    }
+  }
   s.best_fitness = best;
   s.mean_fitness = sum / static_cast<double>(num_elites_);
-  s.median_fitness = median_in_place(fitness);
   s.qd_score = qd_score;
+  if (with_median) {
+    std::vector<double> values;
+    values.reserve(static_cast<std::size_t>(num_elites_));
+    for (std::size_t c = 0; c < fitness_.size(); ++c) {
+      if (filled_[c] != 0) {
+        values.push_back(fitness_[c]);
+      }
+    }
+    s.median_fitness = median_in_place(values);
+  }
   return s;
 }
 

@@ -139,9 +139,12 @@ class Archive {
   /// @throws std::invalid_argument when the archive is empty
   [[nodiscard]] const Elite& sample_elite(Rng& rng) const;
 
-  /// @returns coverage, best/mean/median fitness and QD score (see `ArchiveStats`), computed
-  ///          in cell order
-  [[nodiscard]] ArchiveStats stats() const;
+  /// Coverage, best/mean/median fitness and QD score (see `ArchiveStats`), summed in cell
+  /// order (so a restored archive gives bit-identical values). O(num_cells).
+  /// @param with_median false skips the median (then NaN), which needs a copy and a partial
+  ///        sort of all fitness values; MapElites' per-generation rows skip it
+  /// @returns the statistics
+  [[nodiscard]] ArchiveStats stats(bool with_median = true) const;
 
  private:
   void store(std::int64_t cell_index, std::span<const double> genome, double fitness,
@@ -159,6 +162,7 @@ class Archive {
   std::size_t genome_dim_{0};
   std::vector<Elite> elites_;         // by cell index
   std::vector<std::uint8_t> filled_;  // by cell index
+  std::vector<double> fitness_;       // by cell index (0 when empty): a compact copy for stats()
   // Fenwick tree over filled_ (1-based): sample_elite picks the k-th filled cell in O(log n)
   std::vector<std::int64_t> fenwick_;
   std::int64_t fenwick_top_{0};  // largest power of two <= num_cells_

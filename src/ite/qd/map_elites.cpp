@@ -105,7 +105,7 @@ std::vector<AddStatus> MapElites::tell(const Batch& batch,
   emitter_->tell(batch.genomes, statuses);
   row.generation = num_generations_;
   row.num_evaluations = num_evaluations_;
-  row.archive = archive_.stats();
+  row.archive = archive_.stats(/*with_median=*/false);
   row.elapsed_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   history_.push_back(row);

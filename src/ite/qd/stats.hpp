@@ -26,7 +26,7 @@ struct GenerationStats {
   std::uint64_t num_invalid{0};      ///< evaluations of this generation with valid == false
   std::uint64_t num_new{0};          ///< AddStatus::kNew in this generation
   std::uint64_t num_improved{0};     ///< AddStatus::kImproved in this generation
-  ArchiveStats archive;              ///< the archive after this generation
+  ArchiveStats archive;              ///< the archive after this generation (median: NaN, skipped)
   double elapsed_s{0.0};             ///< wall time since the MapElites object was created (s)
 };
 
