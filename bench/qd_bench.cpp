@@ -1,12 +1,12 @@
 // Google Benchmark for the quality-diversity core (no physics): the overhead MAP-Elites adds to
 // each evaluation, and the descriptor -> cell lookups. Run e.g. build/release/bench/qd_bench.
-#include <benchmark/benchmark.h>
-
 #include <cstdint>
 #include <map>
 #include <memory>
 #include <span>
 #include <vector>
+
+#include <benchmark/benchmark.h>
 
 #include "ite/core/rng.hpp"
 #include "ite/qd/archive.hpp"
@@ -72,6 +72,7 @@ void BM_MapElitesGeneration(benchmark::State& state) {
   state.SetItemsProcessed(evaluations);
   state.counters["coverage"] = me->archive().coverage();
 }
+
 BENCHMARK(BM_MapElitesGeneration)->Unit(benchmark::kMicrosecond);
 
 // the same without the evaluator: variation + insertion + stats only
@@ -88,6 +89,7 @@ void BM_MapElitesAskTellOnly(benchmark::State& state) {
   }
   state.SetItemsProcessed(evaluations);
 }
+
 BENCHMARK(BM_MapElitesAskTellOnly)->Unit(benchmark::kMicrosecond);
 
 void BM_SampledEmitterAsk(benchmark::State& state) {
@@ -100,6 +102,7 @@ void BM_SampledEmitterAsk(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
+
 BENCHMARK(BM_SampledEmitterAsk)->Arg(400)->Unit(benchmark::kMicrosecond);
 
 void BM_IsoLineEmitterAsk(benchmark::State& state) {
@@ -112,6 +115,7 @@ void BM_IsoLineEmitterAsk(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
+
 BENCHMARK(BM_IsoLineEmitterAsk)->Arg(400)->Unit(benchmark::kMicrosecond);
 
 // Archive::add of pre-made candidates into a warm hexapod archive (mostly kNotAdded, as late in
@@ -131,6 +135,7 @@ void BM_ArchiveAdd(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations());
 }
+
 BENCHMARK(BM_ArchiveAdd);
 
 void BM_ArchiveStats(benchmark::State& state) {
@@ -140,6 +145,7 @@ void BM_ArchiveStats(benchmark::State& state) {
   }
   state.counters["elites"] = static_cast<double>(me->archive().num_elites());
 }
+
 BENCHMARK(BM_ArchiveStats)->Unit(benchmark::kMicrosecond);
 
 std::vector<double> random_descriptors(std::size_t count, std::size_t dims) {
@@ -163,6 +169,7 @@ void BM_GridIndexOf(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations());
 }
+
 BENCHMARK(BM_GridIndexOf);
 
 // CVT over a 6-D descriptor with 10 samples per centroid
@@ -195,6 +202,7 @@ void BM_CvtIndexOf(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations());
 }
+
 BENCHMARK(BM_CvtIndexOf)->Arg(1000)->Arg(10000);
 
 // Lloyd on 10 samples per centroid, 20 iterations, one thread
@@ -210,11 +218,8 @@ void BM_CvtBuild(benchmark::State& state) {
                                                   .seed = 7}));
   }
 }
-BENCHMARK(BM_CvtBuild)
-    ->Args({10000, 2})
-    ->Args({10000, 6})
-    ->Iterations(1)
-    ->Unit(benchmark::kSecond);
+
+BENCHMARK(BM_CvtBuild)->Args({10000, 2})->Args({10000, 6})->Iterations(1)->Unit(benchmark::kSecond);
 
 }  // namespace
 

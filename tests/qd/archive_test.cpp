@@ -1,8 +1,5 @@
 #include "ite/qd/archive.hpp"
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -10,6 +7,9 @@
 #include <numeric>
 #include <stdexcept>
 #include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 
 #include "ite/core/error.hpp"
 #include "ite/core/rng.hpp"
@@ -30,8 +30,8 @@ Grid line_grid() {
 }
 
 Archive paper_archive() {
-  return Archive(line_grid(), ArchiveConfig{.insertion_rule = InsertionRule::kPaper,
-                                            .epsilon = 0.05});
+  return Archive(line_grid(),
+                 ArchiveConfig{.insertion_rule = InsertionRule::kPaper, .epsilon = 0.05});
 }
 
 AddStatus add(Archive& archive, double gene, double fitness, double d, std::uint64_t index = 0) {
@@ -144,8 +144,7 @@ TEST(ArchiveTest, WrongSizesThrow) {
   ASSERT_EQ(archive.add(genome, 1.0, descriptor1, 0), AddStatus::kNew);
   const std::vector<double> other_genome{0.1};
   EXPECT_THAT([&] { (void)archive.add(other_genome, 1.0, descriptor1, 0); },
-              ThrowsMessage<std::invalid_argument>(
-                  HasSubstr("genome has 1 entries, expected 2")));
+              ThrowsMessage<std::invalid_argument>(HasSubstr("genome has 1 entries, expected 2")));
   EXPECT_THAT([&] { (void)archive.elite(5); },
               ThrowsMessage<std::invalid_argument>(HasSubstr("cell index 5 out of range")));
 }
@@ -239,10 +238,8 @@ TEST(ArchiveTest, SampleEliteIsTheKthFilledCellForADrawOfK) {
 }
 
 TEST(ArchiveTest, SampleEliteIsUniformAndIndependentOfInsertionOrder) {
-  const Grid grid(GridConfig{.cells_per_dim = {100},
-                             .lower = {0.0},
-                             .upper = {1.0},
-                             .binning = BinningMode::kUniform});
+  const Grid grid(GridConfig{
+      .cells_per_dim = {100}, .lower = {0.0}, .upper = {1.0}, .binning = BinningMode::kUniform});
   Archive forward(grid);
   Archive backward(grid);
   const std::vector<double> cells_d{0.035, 0.175, 0.425, 0.995};  // cells 3, 17, 42, 99
@@ -315,8 +312,8 @@ TEST(ArchiveTest, RestoreRejectsAnEliteThatDoesNotFitTheCells) {
 
 TEST(ArchiveConfigTest, InvalidConfigurationsNameTheFieldValueAndExpectation) {
   EXPECT_THAT([] { Archive a(line_grid(), ArchiveConfig{.epsilon = -0.1}); },
-              ThrowsMessage<ConfigError>(
-                  HasSubstr("archive.epsilon = -0.10000000000000001, expected a finite value >= 0")));
+              ThrowsMessage<ConfigError>(HasSubstr(
+                  "archive.epsilon = -0.10000000000000001, expected a finite value >= 0")));
   EXPECT_THAT([] { ArchiveConfig{.qd_score_offset = kNaN}.validate(); },
               ThrowsMessage<ConfigError>(HasSubstr("archive.qd_score_offset = nan")));
   EXPECT_NO_THROW(ArchiveConfig{}.validate());

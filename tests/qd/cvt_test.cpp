@@ -1,14 +1,14 @@
 #include "ite/qd/cvt.hpp"
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
 #include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 
 #include "ite/core/error.hpp"
 #include "ite/core/rng.hpp"
@@ -25,8 +25,8 @@ constexpr double kEnergyRelativeSlack = 1e-12;
 // a centroid equals the mean of its samples up to round-off
 constexpr double kMeanTolerance = 1e-12;
 
-std::vector<double> uniform_points(std::size_t num_points, std::size_t dims, double lower,
-                                   double upper, std::uint64_t seed) {
+std::vector<double> uniform_points(
+    std::size_t num_points, std::size_t dims, double lower, double upper, std::uint64_t seed) {
   Rng rng(seed);
   std::vector<double> points(num_points * dims);
   for (double& x : points) {
@@ -36,7 +36,8 @@ std::vector<double> uniform_points(std::size_t num_points, std::size_t dims, dou
 }
 
 // the reference: scan every point, keep the first of equal distances
-std::size_t brute_force_nearest(const std::vector<double>& points, std::size_t dims,
+std::size_t brute_force_nearest(const std::vector<double>& points,
+                                std::size_t dims,
                                 std::span<const double> query) {
   std::size_t best = 0;
   double best_distance = std::numeric_limits<double>::infinity();
@@ -100,8 +101,7 @@ TEST(KdTreeTest, TiesGoToTheLowestIndexLikeABruteForceScan) {
     for (int j = -2; j <= 16; ++j) {
       const std::vector<double> query{0.5 * i, 0.5 * j};
       const std::size_t expected = brute_force_nearest(points, 2, query);
-      ASSERT_EQ(tree.nearest(query), expected)
-          << "query (" << query[0] << ", " << query[1] << ")";
+      ASSERT_EQ(tree.nearest(query), expected) << "query (" << query[0] << ", " << query[1] << ")";
       // a hint at a duplicate with a higher index must not win the tie
       ASSERT_EQ(tree.nearest(query, expected + 49 <= 146 ? expected + 49 : expected), expected);
     }
@@ -192,10 +192,16 @@ TEST(CvtTest, SavedCentroidsRebuildTheSameTessellation) {
     const std::span<const double> query(queries.data() + q * 3, 3);
     ASSERT_EQ(loaded.index_of(query), built.index_of(query));
   }
-  EXPECT_THAT([] { const Cvt bad({0.0, 1.0, 2.0}, {0.0, 0.0}, {1.0, 1.0}); },
-              ThrowsMessage<std::invalid_argument>(HasSubstr("multiple of 2 dimensions")));
-  EXPECT_THAT([] { const Cvt bad({0.0, 1.0}, {0.0, 1.0}, {1.0, 1.0}); },
-              ThrowsMessage<std::invalid_argument>(HasSubstr("expected finite bounds with lower < upper")));
+  EXPECT_THAT(
+      [] {
+        const Cvt bad({0.0, 1.0, 2.0}, {0.0, 0.0}, {1.0, 1.0});
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("multiple of 2 dimensions")));
+  EXPECT_THAT(
+      [] {
+        const Cvt bad({0.0, 1.0}, {0.0, 1.0}, {1.0, 1.0});
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("expected finite bounds with lower < upper")));
 }
 
 TEST(LloydTest, EnergyNeverIncreases) {
@@ -231,8 +237,7 @@ TEST(LloydTest, AtConvergenceEveryCentroidIsTheMeanOfItsSamples) {
   for (std::size_t c = 0; c < kCentroids; ++c) {
     ASSERT_GT(counts[c], 0) << "centroid " << c;
     for (std::size_t k = 0; k < kDims; ++k) {
-      EXPECT_NEAR(result.centroids[c * kDims + k], sums[c * kDims + k] / counts[c],
-                  kMeanTolerance)
+      EXPECT_NEAR(result.centroids[c * kDims + k], sums[c * kDims + k] / counts[c], kMeanTolerance)
           << "centroid " << c << ", dimension " << k;
     }
   }

@@ -1,12 +1,12 @@
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 
 #include "ite/core/error.hpp"
 #include "ite/core/rng.hpp"
@@ -24,7 +24,9 @@ using testing::ThrowsMessage;
 // statistical checks allow 5 standard errors (a correct implementation fails ~1e-6 of seeds)
 constexpr double kStandardErrors = 5.0;
 
-double binomial_tolerance(double p, double n) { return kStandardErrors * std::sqrt(p * (1 - p) / n); }
+double binomial_tolerance(double p, double n) {
+  return kStandardErrors * std::sqrt(p * (1 - p) / n);
+}
 
 // 2-D grid on the first two genes of a 3-gene genome
 Archive toy_archive() {
@@ -42,9 +44,8 @@ void add_genome(Archive& archive, const std::vector<double>& genome) {
 // ---------------------------------------------------------------- SampledEmitter
 
 SampledEmitter sampled(std::size_t genome_dim, double mutation_rate = 0.05) {
-  return SampledEmitter(SampledEmitterConfig{.genome_dim = genome_dim,
-                                             .num_values = 21,
-                                             .mutation_rate = mutation_rate});
+  return SampledEmitter(SampledEmitterConfig{
+      .genome_dim = genome_dim, .num_values = 21, .mutation_rate = mutation_rate});
 }
 
 // the index k of a value k/20, or -1 when the value is not exactly on the 21-value grid
@@ -149,8 +150,7 @@ TEST(SampledEmitterTest, WithoutMutationOffspringAreCopiesOfUniformlyChosenElite
     ++counts[static_cast<std::size_t>(it - elites.begin())];
   }
   for (const int c : counts) {
-    EXPECT_NEAR(c / static_cast<double>(kBatch), 1.0 / 3.0,
-                binomial_tolerance(1.0 / 3.0, kBatch));
+    EXPECT_NEAR(c / static_cast<double>(kBatch), 1.0 / 3.0, binomial_tolerance(1.0 / 3.0, kBatch));
   }
 }
 
@@ -388,23 +388,22 @@ TEST(IsoLineEmitterTest, AskIsReproducibleBySeed) {
 TEST(EmitterConfigTest, InvalidConfigurationsNameTheFieldValueAndExpectation) {
   EXPECT_THAT([] { SampledEmitter e(SampledEmitterConfig{.genome_dim = 0}); },
               ThrowsMessage<ConfigError>(HasSubstr("sampled_emitter.genome_dim = 0")));
-  EXPECT_THAT([] { SampledEmitter e(SampledEmitterConfig{.num_values = 1}); },
-              ThrowsMessage<ConfigError>(
-                  HasSubstr("sampled_emitter.num_values = 1, expected >= 2")));
+  EXPECT_THAT(
+      [] { SampledEmitter e(SampledEmitterConfig{.num_values = 1}); },
+      ThrowsMessage<ConfigError>(HasSubstr("sampled_emitter.num_values = 1, expected >= 2")));
   EXPECT_THAT([] { SampledEmitter e(SampledEmitterConfig{.mutation_rate = 1.5}); },
               ThrowsMessage<ConfigError>(HasSubstr(
                   "sampled_emitter.mutation_rate = 1.5, expected a probability in [0, 1]")));
   EXPECT_THAT([] { PolynomialMutationEmitter e(PolynomialEmitterConfig{.eta = -1.0}); },
               ThrowsMessage<ConfigError>(HasSubstr("polynomial_emitter.eta = -1")));
-  EXPECT_THAT(
-      [] { PolynomialMutationEmitter e(PolynomialEmitterConfig{.mutation_rate = -0.5}); },
-      ThrowsMessage<ConfigError>(HasSubstr("polynomial_emitter.mutation_rate = -0.5")));
+  EXPECT_THAT([] { PolynomialMutationEmitter e(PolynomialEmitterConfig{.mutation_rate = -0.5}); },
+              ThrowsMessage<ConfigError>(HasSubstr("polynomial_emitter.mutation_rate = -0.5")));
   EXPECT_THAT([] { IsoLineEmitter e(IsoLineEmitterConfig{.iso_stddev = -0.01}); },
               ThrowsMessage<ConfigError>(HasSubstr("iso_line_emitter.iso_stddev = -0.01")));
   EXPECT_THAT(
       [] {
-        IsoLineEmitter e(IsoLineEmitterConfig{
-            .line_stddev = std::numeric_limits<double>::infinity()});
+        IsoLineEmitter e(
+            IsoLineEmitterConfig{.line_stddev = std::numeric_limits<double>::infinity()});
       },
       ThrowsMessage<ConfigError>(HasSubstr("iso_line_emitter.line_stddev = inf")));
 }

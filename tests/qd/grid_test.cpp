@@ -1,13 +1,13 @@
 #include "ite/qd/grid.hpp"
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
 #include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 
 #include "ite/core/error.hpp"
 
@@ -22,8 +22,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kCentreTolerance = 1e-15;
 
 Grid line_grid(int cells, double lower, double upper, BinningMode mode) {
-  return Grid(GridConfig{.cells_per_dim = {cells}, .lower = {lower}, .upper = {upper},
-                         .binning = mode});
+  return Grid(
+      GridConfig{.cells_per_dim = {cells}, .lower = {lower}, .upper = {upper}, .binning = mode});
 }
 
 std::int64_t cell_of(const Grid& grid, double d) {
@@ -95,9 +95,9 @@ TEST(GridTest, NonFiniteValuesHaveNoCell) {
 TEST(GridTest, WrongDescriptorSizeThrows) {
   const Grid grid = Grid::hexapod_duty();
   const std::vector<double> descriptor{0.5, 0.5};
-  EXPECT_THAT([&] { (void)grid.index_of(descriptor); },
-              ThrowsMessage<std::invalid_argument>(
-                  HasSubstr("descriptor has 2 entries, expected 6")));
+  EXPECT_THAT(
+      [&] { (void)grid.index_of(descriptor); },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("descriptor has 2 entries, expected 6")));
 }
 
 TEST(GridTest, FlatIndexIsRowMajorWithTheFirstDimensionSlowest) {
@@ -181,21 +181,20 @@ TEST(GridTest, InvalidConfigurationsNameTheFieldValueAndExpectation) {
               HasSubstr("lower 1 and upper 2"));
   EXPECT_THAT(message(GridConfig{.cells_per_dim = {5, 1}, .lower = {0, 0}, .upper = {1, 1}}),
               HasSubstr("grid.cells_per_dim[1] = 1, expected >= 2 with binning kRound"));
-  EXPECT_THAT(message(GridConfig{.cells_per_dim = {0},
-                                 .lower = {0},
-                                 .upper = {1},
-                                 .binning = BinningMode::kUniform}),
-              HasSubstr("grid.cells_per_dim[0] = 0, expected >= 1"));
-  EXPECT_THAT(message(GridConfig{.cells_per_dim = {5}, .lower = {1.0}, .upper = {1.0}}),
-              HasSubstr("grid.lower[0] = 1 >= grid.upper[0] = 1: expected lower < upper"));
+  EXPECT_THAT(
+      message(GridConfig{
+          .cells_per_dim = {0}, .lower = {0}, .upper = {1}, .binning = BinningMode::kUniform}),
+      HasSubstr("grid.cells_per_dim[0] = 0, expected >= 1"));
+  EXPECT_THAT(
+      message(GridConfig{.cells_per_dim = {5}, .lower = {1.0}, .upper = {1.0}}),
+      HasSubstr("grid.lower[0] = 1, grid.upper[0] = 1: expected finite bounds with lower < upper"));
   EXPECT_THAT(message(GridConfig{.cells_per_dim = {5}, .lower = {kNaN}, .upper = {1.0}}),
               HasSubstr("expected finite bounds"));
   EXPECT_THAT(message(GridConfig{.cells_per_dim = std::vector<int>(4, 1000),
                                  .lower = std::vector<double>(4, 0.0),
                                  .upper = std::vector<double>(4, 1.0)}),
               HasSubstr("cells in total"));
-  EXPECT_THROW(Grid(GridConfig{.cells_per_dim = {5}, .lower = {2.0}, .upper = {1.0}}),
-               ConfigError);
+  EXPECT_THROW(Grid(GridConfig{.cells_per_dim = {5}, .lower = {2.0}, .upper = {1.0}}), ConfigError);
   // a single-cell uniform dimension is fine
   const Grid single = line_grid(1, 0.0, 1.0, BinningMode::kUniform);
   EXPECT_EQ(cell_of(single, 0.7), 0);

@@ -1,15 +1,15 @@
 // MAP-Elites on an analytic toy problem (no physics engine): the planar arm of Cully et al.
 // 2015 (8 joints in [-pi/2, pi/2], equal links, total length 0.62 m), descriptor = end-effector
 // position, fitness = -variance of the joint angles.
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <cstdint>
 #include <memory>
 #include <numbers>
 #include <span>
 #include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 
 #include "ite/core/parallel.hpp"
 #include "ite/core/rng.hpp"
@@ -56,11 +56,11 @@ class ArmEvaluator final : public Evaluator {
   [[nodiscard]] Evaluation evaluate(std::span<const double> genome) override {
     ++num_calls_;
     const ArmPose pose = arm_pose(genome);
-    return Evaluation{.fitness = -pose.angle_variance,
-                      .descriptor = {0.5 + 0.5 * pose.x / kArmLength,
-                                     0.5 + 0.5 * pose.y / kArmLength},
-                      .valid = true,
-                      .reason = {}};
+    return Evaluation{
+        .fitness = -pose.angle_variance,
+        .descriptor = {0.5 + 0.5 * pose.x / kArmLength, 0.5 + 0.5 * pose.y / kArmLength},
+        .valid = true,
+        .reason = {}};
   }
 
   [[nodiscard]] int genome_dim() const override { return kNumJoints; }
@@ -103,8 +103,8 @@ MapElitesConfig arm_config() {
 }
 
 std::unique_ptr<Emitter> sampled_arm_emitter() {
-  return std::make_unique<SampledEmitter>(SampledEmitterConfig{
-      .genome_dim = kNumJoints, .num_values = 21, .mutation_rate = 0.125});
+  return std::make_unique<SampledEmitter>(
+      SampledEmitterConfig{.genome_dim = kNumJoints, .num_values = 21, .mutation_rate = 0.125});
 }
 
 // cells that the arm cannot reach: every point of the cell is farther than L from the base
@@ -137,8 +137,8 @@ TEST(MapElitesArmTest, ReachesTheFixedSeedCoverageTargetAndBeatsRandomSearch) {
   // fixed seed 2015 (measured): MAP-Elites fills 312 cells, best -0.012, mean -0.114;
   // random search fills 297 cells, best -0.049, mean -0.245
   constexpr std::int64_t kCoverageTarget = 300;
-  constexpr double kBestFitnessTarget = -0.02;    // rad^2: a nearly straight arm
-  constexpr double kMeanFitnessMargin = 0.05;     // rad^2
+  constexpr double kBestFitnessTarget = -0.02;  // rad^2: a nearly straight arm
+  constexpr double kMeanFitnessMargin = 0.05;   // rad^2
   EXPECT_GE(ours.num_elites, kCoverageTarget);
   EXPECT_GT(ours.num_elites, random.num_elites);
   EXPECT_GT(ours.best_fitness, kBestFitnessTarget);
@@ -165,8 +165,8 @@ TEST(MapElitesArmTest, ElitesAreConsistentWithTheirEvaluations) {
   });
   const ArchiveStats stats = me.archive().stats();
   constexpr double kSumTolerance = 1e-9;
-  EXPECT_NEAR(stats.qd_score,
-              static_cast<double>(stats.num_elites) * (stats.mean_fitness + 3.0), kSumTolerance);
+  EXPECT_NEAR(stats.qd_score, static_cast<double>(stats.num_elites) * (stats.mean_fitness + 3.0),
+              kSumTolerance);
 }
 
 TEST(MapElitesArmTest, OneAndFourThreadsGiveTheIdenticalArchive) {

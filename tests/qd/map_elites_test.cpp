@@ -1,8 +1,5 @@
 #include "ite/qd/map_elites.hpp"
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <cstdint>
 #include <map>
@@ -10,6 +7,9 @@
 #include <span>
 #include <stdexcept>
 #include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 
 #include "ite/core/error.hpp"
 #include "ite/qd/sampled_emitter.hpp"
@@ -290,7 +290,8 @@ class SpyEmitter final : public Emitter {
     return inner_.random_genome(rng);
   }
 
-  [[nodiscard]] std::vector<std::vector<double>> ask(const Archive& archive, Rng& rng,
+  [[nodiscard]] std::vector<std::vector<double>> ask(const Archive& archive,
+                                                     Rng& rng,
                                                      std::size_t batch_size) override {
     return inner_.ask(archive, rng, batch_size);
   }

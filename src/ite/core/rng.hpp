@@ -118,11 +118,13 @@ class Rng {
     std::istringstream in(text.substr(kStatePrefix.size()));
     std::mt19937_64 engine;
     in >> engine;
-    ITE_CHECK(!in.fail(), "Rng::set_state: malformed mt19937_64 state (" + std::to_string(text.size())
+    ITE_CHECK(!in.fail(), "Rng::set_state: malformed mt19937_64 state ("
+                              + std::to_string(text.size())
                               + " characters); expected the text written by Rng::state()");
     in >> std::ws;
-    ITE_CHECK(in.eof(), "Rng::set_state: trailing characters after the mt19937_64 state; "
-                        "expected the text written by Rng::state()");
+    ITE_CHECK(in.eof(),
+              "Rng::set_state: trailing characters after the mt19937_64 state; "
+              "expected the text written by Rng::state()");
     engine_ = engine;
   }
 

@@ -31,7 +31,7 @@ void ArchiveConfig::validate() const {
 }
 
 Archive::Archive(CellSpace cells, ArchiveConfig config)
-    : cells_(std::move(cells)), config_(std::move(config)) {
+    : cells_(std::move(cells)), config_(config) {
   config_.validate();
   num_cells_ = std::visit([](const auto& c) { return c.num_cells(); }, cells_);
   const auto n = static_cast<std::size_t>(num_cells_);
@@ -59,20 +59,22 @@ std::vector<double> Archive::cell_centre(std::int64_t cell_index) const {
 
 double Archive::squared_distance_to_centre(std::int64_t cell_index,
                                            std::span<const double> point) const {
-  return std::visit(
-      [&](const auto& c) { return c.squared_distance_to_centre(cell_index, point); }, cells_);
+  return std::visit([&](const auto& c) { return c.squared_distance_to_centre(cell_index, point); },
+                    cells_);
 }
 
 void Archive::check_genome(std::size_t size, const char* where) const {
   ITE_CHECK(size > 0, std::string(where) + ": empty genome");
   ITE_CHECK(genome_dim_ == 0 || size == genome_dim_,
-            std::string(where) + ": genome has " + std::to_string(size)
-                + " entries, expected " + std::to_string(genome_dim_)
-                + " (the size of the archive's genomes)");
+            std::string(where) + ": genome has " + std::to_string(size) + " entries, expected "
+                + std::to_string(genome_dim_) + " (the size of the archive's genomes)");
 }
 
-void Archive::store(std::int64_t cell_index, std::span<const double> genome, double fitness,
-                    std::span<const double> descriptor, std::uint64_t evaluation_index) {
+void Archive::store(std::int64_t cell_index,
+                    std::span<const double> genome,
+                    double fitness,
+                    std::span<const double> descriptor,
+                    std::uint64_t evaluation_index) {
   const auto c = static_cast<std::size_t>(cell_index);
   Elite& slot = elites_[c];
   // assign() reuses the slot's capacity: no allocation once the cell has held an elite
@@ -92,8 +94,10 @@ void Archive::store(std::int64_t cell_index, std::span<const double> genome, dou
   }
 }
 
-AddStatus Archive::add(std::span<const double> genome, double fitness,
-                       std::span<const double> descriptor, std::uint64_t evaluation_index) {
+AddStatus Archive::add(std::span<const double> genome,
+                       double fitness,
+                       std::span<const double> descriptor,
+                       std::uint64_t evaluation_index) {
   check_genome(genome.size(), "Archive::add");
   const std::optional<std::int64_t> cell = index_of(descriptor);
   if (!cell || !std::isfinite(fitness)) {
@@ -127,9 +131,9 @@ void Archive::restore(const Elite& elite) {
   ITE_CHECK(elite.cell_index >= 0 && elite.cell_index < num_cells_,
             "Archive::restore: cell index " + std::to_string(elite.cell_index)
                 + " out of range, expected [0, " + std::to_string(num_cells_) + ")");
-  ITE_CHECK(std::isfinite(elite.fitness),
-            "Archive::restore: fitness " + to_text(elite.fitness) + " of cell "
-                + std::to_string(elite.cell_index) + ", expected a finite value");
+  ITE_CHECK(std::isfinite(elite.fitness), "Archive::restore: fitness " + to_text(elite.fitness)
+                                              + " of cell " + std::to_string(elite.cell_index)
+                                              + ", expected a finite value");
   const std::optional<std::int64_t> cell = index_of(elite.descriptor);
   ITE_CHECK(cell.has_value() && *cell == elite.cell_index,
             "Archive::restore: the descriptor of the elite of cell "
@@ -172,7 +176,8 @@ std::vector<std::int64_t> Archive::filled_cells() const {
 const Elite& Archive::sample_elite(Rng& rng) const {
   ITE_CHECK(num_elites_ > 0, "Archive::sample_elite: the archive is empty");
   // the k-th filled cell (0-based) in cell order, by descending the Fenwick tree
-  auto remaining = static_cast<std::int64_t>(rng.uniform_int(static_cast<std::uint64_t>(num_elites_)));
+  auto remaining =
+      static_cast<std::int64_t>(rng.uniform_int(static_cast<std::uint64_t>(num_elites_)));
   std::size_t pos = 0;
   for (auto step = static_cast<std::size_t>(fenwick_top_); step > 0; step >>= 1U) {
     const std::size_t next = pos + step;

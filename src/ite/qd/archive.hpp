@@ -38,7 +38,8 @@ enum class InsertionRule {
 /// Archive settings (defaults = Cully et al. 2015 for the hexapod).
 struct ArchiveConfig {
   InsertionRule insertion_rule{InsertionRule::kPaper};
-  double epsilon{0.05};  ///< kPaper's fitness tolerance (fitness units; metres for the hexapod), >= 0
+  /// kPaper's fitness tolerance (fitness units: metres for the hexapod), >= 0
+  double epsilon{0.05};
   /// subtracted from each fitness in the QD score. The QD score is meaningful only when every
   /// fitness exceeds the offset: for the hexapod (displacement in m, can be negative) pass a
   /// lower bound such as -1.0.
@@ -105,8 +106,10 @@ class Archive {
   /// @param evaluation_index stored with the elite
   /// @returns kNew, kImproved or kNotAdded
   /// @throws std::invalid_argument when the genome or descriptor has the wrong size
-  AddStatus add(std::span<const double> genome, double fitness,
-                std::span<const double> descriptor, std::uint64_t evaluation_index);
+  AddStatus add(std::span<const double> genome,
+                double fitness,
+                std::span<const double> descriptor,
+                std::uint64_t evaluation_index);
 
   /// Puts a saved elite back exactly as it was (map files, checkpoints), overwriting the cell.
   /// @param elite its cell_index must be the cell `index_of(elite.descriptor)` gives
@@ -147,8 +150,11 @@ class Archive {
   [[nodiscard]] ArchiveStats stats(bool with_median = true) const;
 
  private:
-  void store(std::int64_t cell_index, std::span<const double> genome, double fitness,
-             std::span<const double> descriptor, std::uint64_t evaluation_index);
+  void store(std::int64_t cell_index,
+             std::span<const double> genome,
+             double fitness,
+             std::span<const double> descriptor,
+             std::uint64_t evaluation_index);
 
   [[nodiscard]] double squared_distance_to_centre(std::int64_t cell_index,
                                                   std::span<const double> point) const;

@@ -11,9 +11,9 @@
 
 #include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
-#include "ite/qd/format.hpp"
 #include "ite/core/parallel.hpp"
 #include "ite/core/rng.hpp"
+#include "ite/qd/format.hpp"
 
 namespace ite::qd {
 
@@ -32,16 +32,14 @@ constexpr std::size_t kAssignChunk = 2048;
 
 void CvtConfig::validate() const {
   if (num_centroids < 1) {
-    throw ConfigError("cvt.num_centroids = " + std::to_string(num_centroids)
-                      + ", expected >= 1");
+    throw ConfigError("cvt.num_centroids = " + std::to_string(num_centroids) + ", expected >= 1");
   }
   if (num_samples < num_centroids) {
     throw ConfigError("cvt.num_samples = " + std::to_string(num_samples)
                       + ", expected >= cvt.num_centroids = " + std::to_string(num_centroids));
   }
   if (num_iterations < 0) {
-    throw ConfigError("cvt.num_iterations = " + std::to_string(num_iterations)
-                      + ", expected >= 0");
+    throw ConfigError("cvt.num_iterations = " + std::to_string(num_iterations) + ", expected >= 0");
   }
   if (lower.empty() || lower.size() != upper.size()) {
     throw ConfigError("cvt: lower has " + std::to_string(lower.size()) + " entries and upper "
@@ -49,16 +47,17 @@ void CvtConfig::validate() const {
                       + "; expected the same, non-zero number (one per descriptor dimension)");
   }
   for (std::size_t k = 0; k < lower.size(); ++k) {
-    const std::string at = detail::subscript(k);
     if (!std::isfinite(lower[k]) || !std::isfinite(upper[k]) || !(lower[k] < upper[k])) {
-      throw ConfigError("cvt.lower" + at + " = " + to_text(lower[k]) + ", cvt.upper" + at + " = "
-                        + to_text(upper[k]) + ": expected finite bounds with lower < upper");
+      throw ConfigError(detail::bounds_message("cvt", k, lower[k], upper[k]));
     }
   }
 }
 
-LloydResult lloyd(std::span<const double> samples, std::size_t num_dims,
-                  std::vector<double> initial_centroids, int max_iterations, int num_threads) {
+LloydResult lloyd(std::span<const double> samples,
+                  std::size_t num_dims,
+                  std::vector<double> initial_centroids,
+                  int max_iterations,
+                  int num_threads) {
   ITE_CHECK(num_dims > 0, "lloyd: num_dims = 0, expected >= 1");
   ITE_CHECK(samples.size() % num_dims == 0 && !samples.empty(),
             "lloyd: " + std::to_string(samples.size())
@@ -172,12 +171,11 @@ Cvt Cvt::build(const CvtConfig& config, int num_threads) {
     }
   }
   // the samples are i.i.d., so the first num_centroids of them are a uniform random subset
-  std::vector<double> initial(samples.begin(),
-                              samples.begin()
-                                  + static_cast<std::ptrdiff_t>(
-                                      static_cast<std::size_t>(config.num_centroids) * dims));
-  LloydResult result =
-      lloyd(samples, dims, std::move(initial), config.num_iterations, num_threads);
+  std::vector<double> initial(
+      samples.begin(),
+      samples.begin()
+          + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(config.num_centroids) * dims));
+  LloydResult result = lloyd(samples, dims, std::move(initial), config.num_iterations, num_threads);
   return {std::move(result.centroids), config.lower, config.upper};
 }
 
@@ -185,8 +183,8 @@ std::span<const double> Cvt::centroid(std::int64_t cell_index) const {
   ITE_CHECK(cell_index >= 0 && cell_index < num_cells(),
             "Cvt::centroid: cell index " + std::to_string(cell_index)
                 + " out of range, expected [0, " + std::to_string(num_cells()) + ")");
-  return std::span<const double>(centroids_).subspan(
-      static_cast<std::size_t>(cell_index) * num_dims(), num_dims());
+  return std::span<const double>(centroids_)
+      .subspan(static_cast<std::size_t>(cell_index) * num_dims(), num_dims());
 }
 
 std::optional<std::int64_t> Cvt::index_of(std::span<const double> descriptor) const {
@@ -219,9 +217,9 @@ std::vector<double> Cvt::cell_centre(std::int64_t cell_index) const {
 double Cvt::squared_distance_to_centre(std::int64_t cell_index,
                                        std::span<const double> point) const {
   const std::span<const double> c = centroid(cell_index);
-  ITE_CHECK(point.size() == num_dims(),
-            "Cvt::squared_distance_to_centre: point has " + std::to_string(point.size())
-                + " entries, expected " + std::to_string(num_dims()));
+  ITE_CHECK(point.size() == num_dims(), "Cvt::squared_distance_to_centre: point has "
+                                            + std::to_string(point.size()) + " entries, expected "
+                                            + std::to_string(num_dims()));
   double sum = 0.0;
   for (std::size_t k = 0; k < num_dims(); ++k) {
     const double diff = point[k] - c[k];

@@ -31,8 +31,8 @@ struct LloydResult {
   /// energy[i] = mean squared distance from each sample to its nearest centroid, before update i
   /// (energy[0] is that of the initial centroids); non-increasing in exact arithmetic
   std::vector<double> energy;
-  int num_updates{0};      ///< centroid updates performed
-  bool converged{false};   ///< true when the assignment stopped changing (a fixed point)
+  int num_updates{0};     ///< centroid updates performed
+  bool converged{false};  ///< true when the assignment stopped changing (a fixed point)
 };
 
 /// Lloyd's algorithm: assign every sample to its nearest centroid (ties to the lowest index),
@@ -46,8 +46,10 @@ struct LloydResult {
 /// @param num_threads threads for the assignment step (0 = all hardware threads)
 /// @returns the final centroids and the energy trace
 /// @throws std::invalid_argument on inconsistent sizes or non-finite values
-[[nodiscard]] LloydResult lloyd(std::span<const double> samples, std::size_t num_dims,
-                                std::vector<double> initial_centroids, int max_iterations,
+[[nodiscard]] LloydResult lloyd(std::span<const double> samples,
+                                std::size_t num_dims,
+                                std::vector<double> initial_centroids,
+                                int max_iterations,
                                 int num_threads = 1);
 
 /// Cells given by a set of centroids: a descriptor belongs to the cell of its nearest centroid.
@@ -70,9 +72,7 @@ class Cvt {
 
   [[nodiscard]] std::size_t num_dims() const { return lower_.size(); }
 
-  [[nodiscard]] std::int64_t num_cells() const {
-    return static_cast<std::int64_t>(tree_.size());
-  }
+  [[nodiscard]] std::int64_t num_cells() const { return static_cast<std::int64_t>(tree_.size()); }
 
   [[nodiscard]] const std::vector<double>& lower() const { return lower_; }
 

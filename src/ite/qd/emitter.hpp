@@ -36,7 +36,8 @@ class Emitter {
   /// @param batch_size number of offspring
   /// @returns `batch_size` offspring, each of size `genome_dim()`
   /// @throws std::invalid_argument when the archive is empty or its genomes have another size
-  [[nodiscard]] virtual std::vector<std::vector<double>> ask(const Archive& archive, Rng& rng,
+  [[nodiscard]] virtual std::vector<std::vector<double>> ask(const Archive& archive,
+                                                             Rng& rng,
                                                              std::size_t batch_size) = 0;
 
   /// Feedback on the offspring of the last `ask()` (for adaptive emitters); default: nothing.

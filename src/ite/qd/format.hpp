@@ -23,4 +23,15 @@ namespace ite::qd::detail {
   return text;
 }
 
+/// @returns "<section>.lower[k] = <lower>, <section>.upper[k] = <upper>: expected finite bounds
+///          with lower < upper", the message for a bad pair of bounds
+[[nodiscard]] inline std::string bounds_message(const std::string& section,
+                                                std::size_t k,
+                                                double lower,
+                                                double upper) {
+  const std::string at = subscript(k);
+  return section + ".lower" + at + " = " + to_text(lower) + ", " + section + ".upper" + at + " = "
+         + to_text(upper) + ": expected finite bounds with lower < upper";
+}
+
 }  // namespace ite::qd::detail

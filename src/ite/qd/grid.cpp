@@ -33,13 +33,8 @@ void GridConfig::validate() const {
                         + ", expected >= " + std::to_string(min_cells)
                         + (binning == BinningMode::kRound ? " with binning kRound" : ""));
     }
-    if (!std::isfinite(lower[k]) || !std::isfinite(upper[k])) {
-      throw ConfigError("grid.lower" + at + " = " + to_text(lower[k]) + ", grid.upper" + at + " = "
-                        + to_text(upper[k]) + ": expected finite bounds");
-    }
-    if (!(lower[k] < upper[k])) {
-      throw ConfigError("grid.lower" + at + " = " + to_text(lower[k]) + " >= grid.upper" + at
-                        + " = " + to_text(upper[k]) + ": expected lower < upper");
+    if (!std::isfinite(lower[k]) || !std::isfinite(upper[k]) || !(lower[k] < upper[k])) {
+      throw ConfigError(detail::bounds_message("grid", k, lower[k], upper[k]));
     }
     total *= cells_per_dim[k];
     if (total > Grid::kMaxCells) {
@@ -124,9 +119,9 @@ std::vector<double> Grid::cell_centre(std::int64_t cell_index) const {
 double Grid::squared_distance_to_centre(std::int64_t cell_index,
                                         std::span<const double> point) const {
   check_cell_index(cell_index, "Grid::squared_distance_to_centre");
-  ITE_CHECK(point.size() == num_dims(),
-            "Grid::squared_distance_to_centre: point has " + std::to_string(point.size())
-                + " entries, expected " + std::to_string(num_dims()));
+  ITE_CHECK(point.size() == num_dims(), "Grid::squared_distance_to_centre: point has "
+                                            + std::to_string(point.size()) + " entries, expected "
+                                            + std::to_string(num_dims()));
   double sum = 0.0;
   for (std::size_t k = 0; k < num_dims(); ++k) {
     const double diff =

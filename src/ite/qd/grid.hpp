@@ -23,9 +23,10 @@ enum class BinningMode {
 
 /// A regular N-dimensional grid, as configured (plain data; `validate()` checks it).
 struct GridConfig {
-  std::vector<int> cells_per_dim;  ///< cells along each dimension (>= 2 for kRound, >= 1 for kUniform)
-  std::vector<double> lower;       ///< lower bound of each dimension (finite)
-  std::vector<double> upper;       ///< upper bound of each dimension (finite, > lower)
+  /// cells along each dimension (>= 2 for kRound, >= 1 for kUniform)
+  std::vector<int> cells_per_dim;
+  std::vector<double> lower;  ///< lower bound of each dimension (finite)
+  std::vector<double> upper;  ///< upper bound of each dimension (finite, > lower)
   BinningMode binning{BinningMode::kRound};
 
   /// @throws ite::ConfigError naming the field, its value and the expectation when the sizes

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
-#include <utility>
 
 #include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
@@ -25,7 +24,7 @@ void IsoLineEmitterConfig::validate() const {
   }
 }
 
-IsoLineEmitter::IsoLineEmitter(IsoLineEmitterConfig config) : config_(std::move(config)) {
+IsoLineEmitter::IsoLineEmitter(IsoLineEmitterConfig config) : config_(config) {
   config_.validate();
 }
 
@@ -37,7 +36,8 @@ std::vector<double> IsoLineEmitter::random_genome(Rng& rng) const {
   return genome;
 }
 
-std::vector<double> IsoLineEmitter::vary(std::span<const double> x_i, std::span<const double> x_j,
+std::vector<double> IsoLineEmitter::vary(std::span<const double> x_i,
+                                         std::span<const double> x_j,
                                          Rng& rng) const {
   ITE_CHECK(x_i.size() == config_.genome_dim && x_j.size() == config_.genome_dim,
             "IsoLineEmitter::vary: parents have " + std::to_string(x_i.size()) + " and "
@@ -52,7 +52,8 @@ std::vector<double> IsoLineEmitter::vary(std::span<const double> x_i, std::span<
   return child;
 }
 
-std::vector<std::vector<double>> IsoLineEmitter::ask(const Archive& archive, Rng& rng,
+std::vector<std::vector<double>> IsoLineEmitter::ask(const Archive& archive,
+                                                     Rng& rng,
                                                      std::size_t batch_size) {
   check_parent_archive(archive, config_.genome_dim, "IsoLineEmitter::ask");
   std::vector<std::vector<double>> offspring;

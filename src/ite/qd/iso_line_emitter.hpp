@@ -40,11 +40,13 @@ class IsoLineEmitter final : public Emitter {
   /// @param x_i the first parent, size `genome_dim()`
   /// @param x_j the second parent, size `genome_dim()`
   /// @throws std::invalid_argument when a size is wrong
-  [[nodiscard]] std::vector<double> vary(std::span<const double> x_i, std::span<const double> x_j,
+  [[nodiscard]] std::vector<double> vary(std::span<const double> x_i,
+                                         std::span<const double> x_j,
                                          Rng& rng) const;
 
   /// Per offspring: x_i then x_j via `Archive::sample_elite`, then `vary()`.
-  [[nodiscard]] std::vector<std::vector<double>> ask(const Archive& archive, Rng& rng,
+  [[nodiscard]] std::vector<std::vector<double>> ask(const Archive& archive,
+                                                     Rng& rng,
                                                      std::size_t batch_size) override;
 
  private:

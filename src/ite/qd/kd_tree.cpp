@@ -13,9 +13,9 @@ namespace ite::qd {
 
 KdTree::KdTree(std::span<const double> points, std::size_t num_dims) : num_dims_(num_dims) {
   ITE_CHECK(num_dims > 0, "KdTree: num_dims = 0, expected >= 1");
-  ITE_CHECK(points.size() % num_dims == 0,
-            "KdTree: " + std::to_string(points.size()) + " coordinates is not a multiple of "
-                + std::to_string(num_dims) + " dimensions");
+  ITE_CHECK(points.size() % num_dims == 0, "KdTree: " + std::to_string(points.size())
+                                               + " coordinates is not a multiple of "
+                                               + std::to_string(num_dims) + " dimensions");
   ITE_CHECK(std::all_of(points.begin(), points.end(), [](double x) { return std::isfinite(x); }),
             "KdTree: a coordinate is not finite");
   const std::size_t n = points.size() / num_dims;
@@ -126,7 +126,8 @@ void KdTree::check_query(std::span<const double> query) const {
             "KdTree::nearest: the query has a non-finite coordinate");
 }
 
-std::size_t KdTree::run_query(std::span<const double> query, double best_squared_distance,
+std::size_t KdTree::run_query(std::span<const double> query,
+                              double best_squared_distance,
                               std::size_t best_index) const {
   // per-dimension offsets on the stack for small dimensions
   constexpr std::size_t kStackDims = 32;

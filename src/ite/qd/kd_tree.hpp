@@ -57,7 +57,8 @@ class KdTree {
 
   void check_query(std::span<const double> query) const;
 
-  [[nodiscard]] std::size_t run_query(std::span<const double> query, double best_squared_distance,
+  [[nodiscard]] std::size_t run_query(std::span<const double> query,
+                                      double best_squared_distance,
                                       std::size_t best_index) const;
 
   // rd: squared distance from the query to the box of [lo, hi) (Arya & Mount's incremental bound)
@@ -66,10 +67,10 @@ class KdTree {
   [[nodiscard]] double squared_distance(std::size_t pos, const double* query) const;
 
   std::size_t num_dims_{0};
-  std::vector<double> points_;        // in tree order, row-major
-  std::vector<std::size_t> index_;    // tree position -> original index
-  std::vector<std::size_t> position_; // original index -> tree position
-  std::vector<std::uint32_t> split_;  // tree position of a node's median -> split dimension
+  std::vector<double> points_;         // in tree order, row-major
+  std::vector<std::size_t> index_;     // tree position -> original index
+  std::vector<std::size_t> position_;  // original index -> tree position
+  std::vector<std::uint32_t> split_;   // tree position of a node's median -> split dimension
 };
 
 }  // namespace ite::qd

@@ -29,7 +29,7 @@ std::unique_ptr<Emitter> checked(std::unique_ptr<Emitter> emitter) {
 }  // namespace
 
 MapElites::MapElites(MapElitesConfig config, CellSpace cells, std::unique_ptr<Emitter> emitter)
-    : config_((config.validate(), std::move(config))),
+    : config_((config.validate(), config)),
       archive_(std::move(cells), config_.archive),
       emitter_(checked(std::move(emitter))),
       rng_(config_.seed),
@@ -57,9 +57,9 @@ Batch MapElites::ask(std::uint64_t max_size) {
     }
   } else {
     batch.genomes = emitter_->ask(archive_, rng_, static_cast<std::size_t>(limit));
-    ITE_CHECK(batch.genomes.size() == limit,
-              "MapElites::ask: the emitter returned " + std::to_string(batch.genomes.size())
-                  + " genomes, expected " + std::to_string(limit));
+    ITE_CHECK(batch.genomes.size() == limit, "MapElites::ask: the emitter returned "
+                                                 + std::to_string(batch.genomes.size())
+                                                 + " genomes, expected " + std::to_string(limit));
   }
   outstanding_ = Outstanding{.first_evaluation_index = batch.first_evaluation_index,
                              .size = batch.genomes.size()};
@@ -94,8 +94,8 @@ std::vector<AddStatus> MapElites::tell(const Batch& batch,
       ++row.num_invalid;
       continue;
     }
-    statuses[i] = archive_.add(batch.genomes[i], e.fitness, e.descriptor,
-                               batch.first_evaluation_index + i);
+    statuses[i] =
+        archive_.add(batch.genomes[i], e.fitness, e.descriptor, batch.first_evaluation_index + i);
     row.num_new += static_cast<std::uint64_t>(statuses[i] == AddStatus::kNew);
     row.num_improved += static_cast<std::uint64_t>(statuses[i] == AddStatus::kImproved);
   }
@@ -106,13 +106,13 @@ std::vector<AddStatus> MapElites::tell(const Batch& batch,
   row.generation = num_generations_;
   row.num_evaluations = num_evaluations_;
   row.archive = archive_.stats(/*with_median=*/false);
-  row.elapsed_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  row.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   history_.push_back(row);
   return statuses;
 }
 
-void MapElites::run(const BatchEvaluate& evaluate, std::uint64_t max_evaluations,
+void MapElites::run(const BatchEvaluate& evaluate,
+                    std::uint64_t max_evaluations,
                     const ProgressCallback& progress) {
   ITE_CHECK(static_cast<bool>(evaluate), "MapElites::run: no evaluate function");
   while (num_evaluations_ < max_evaluations) {

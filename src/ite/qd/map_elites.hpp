@@ -21,10 +21,11 @@ namespace ite::qd {
 /// MAP-Elites settings (defaults = Cully et al. 2015, Methods: 200 random controllers, then
 /// generations of 400 offspring).
 struct MapElitesConfig {
-  std::uint64_t num_random_init{200};  ///< evaluations 0..num_random_init-1 are random genomes, >= 1
-  std::size_t batch_size{400};         ///< genomes per generation, >= 1
-  ArchiveConfig archive{};             ///< insertion rule, epsilon, QD-score offset
-  std::uint64_t seed{0};               ///< seeds MapElites' single generator
+  /// evaluations 0 .. num_random_init - 1 are random genomes, >= 1
+  std::uint64_t num_random_init{200};
+  std::size_t batch_size{400};  ///< genomes per generation, >= 1
+  ArchiveConfig archive{};      ///< insertion rule, epsilon, QD-score offset
+  std::uint64_t seed{0};        ///< seeds MapElites' single generator
 
   /// @throws ite::ConfigError naming the field, its value and the expectation
   void validate() const;
@@ -102,7 +103,8 @@ class MapElites {
   /// @param progress called after every generation with its statistics (may be empty)
   /// @throws whatever `evaluate` or `progress` throws; std::invalid_argument when `evaluate`
   ///         returns the wrong number of evaluations
-  void run(const BatchEvaluate& evaluate, std::uint64_t max_evaluations,
+  void run(const BatchEvaluate& evaluate,
+           std::uint64_t max_evaluations,
            const ProgressCallback& progress = {});
 
   [[nodiscard]] const MapElitesConfig& config() const { return config_; }

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
-#include <utility>
 
 #include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
@@ -26,7 +25,7 @@ void PolynomialEmitterConfig::validate() const {
 }
 
 PolynomialMutationEmitter::PolynomialMutationEmitter(PolynomialEmitterConfig config)
-    : config_(std::move(config)) {
+    : config_(config) {
   config_.validate();
 }
 
@@ -57,8 +56,7 @@ std::vector<double> PolynomialMutationEmitter::mutate(std::span<const double> pa
       const double base = 2.0 * u + (1.0 - 2.0 * u) * std::pow(1.0 - gene, config_.eta + 1.0);
       delta = std::pow(base, power) - 1.0;
     } else {
-      const double base =
-          2.0 * (1.0 - u) + 2.0 * (u - 0.5) * std::pow(gene, config_.eta + 1.0);
+      const double base = 2.0 * (1.0 - u) + 2.0 * (u - 0.5) * std::pow(gene, config_.eta + 1.0);
       delta = 1.0 - std::pow(base, power);
     }
     gene = std::clamp(gene + delta, 0.0, 1.0);
@@ -66,7 +64,8 @@ std::vector<double> PolynomialMutationEmitter::mutate(std::span<const double> pa
   return child;
 }
 
-std::vector<std::vector<double>> PolynomialMutationEmitter::ask(const Archive& archive, Rng& rng,
+std::vector<std::vector<double>> PolynomialMutationEmitter::ask(const Archive& archive,
+                                                                Rng& rng,
                                                                 std::size_t batch_size) {
   check_parent_archive(archive, config_.genome_dim, "PolynomialMutationEmitter::ask");
   std::vector<std::vector<double>> offspring;

@@ -43,7 +43,8 @@ class PolynomialMutationEmitter final : public Emitter {
   /// @throws std::invalid_argument when the size is wrong or a gene is outside [0, 1]
   [[nodiscard]] std::vector<double> mutate(std::span<const double> parent, Rng& rng) const;
 
-  [[nodiscard]] std::vector<std::vector<double>> ask(const Archive& archive, Rng& rng,
+  [[nodiscard]] std::vector<std::vector<double>> ask(const Archive& archive,
+                                                     Rng& rng,
                                                      std::size_t batch_size) override;
 
  private:

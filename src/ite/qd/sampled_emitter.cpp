@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <string>
-#include <utility>
 
 #include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
@@ -24,14 +23,14 @@ void SampledEmitterConfig::validate() const {
   }
 }
 
-SampledEmitter::SampledEmitter(SampledEmitterConfig config) : config_(std::move(config)) {
+SampledEmitter::SampledEmitter(SampledEmitterConfig config) : config_(config) {
   config_.validate();
 }
 
 double SampledEmitter::value(int k) const {
-  ITE_CHECK(k >= 0 && k < config_.num_values,
-            "SampledEmitter::value: k = " + std::to_string(k) + ", expected [0, "
-                + std::to_string(config_.num_values) + ")");
+  ITE_CHECK(k >= 0 && k < config_.num_values, "SampledEmitter::value: k = " + std::to_string(k)
+                                                  + ", expected [0, "
+                                                  + std::to_string(config_.num_values) + ")");
   return static_cast<double>(k) / static_cast<double>(config_.num_values - 1);
 }
 
@@ -58,7 +57,8 @@ std::vector<double> SampledEmitter::mutate(std::span<const double> parent, Rng& 
   return child;
 }
 
-std::vector<std::vector<double>> SampledEmitter::ask(const Archive& archive, Rng& rng,
+std::vector<std::vector<double>> SampledEmitter::ask(const Archive& archive,
+                                                     Rng& rng,
                                                      std::size_t batch_size) {
   check_parent_archive(archive, config_.genome_dim, "SampledEmitter::ask");
   std::vector<std::vector<double>> offspring;

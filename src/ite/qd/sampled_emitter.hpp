@@ -46,7 +46,8 @@ class SampledEmitter final : public Emitter {
 
   /// Per offspring: a parent uniform among the filled cells (`Archive::sample_elite`), then
   /// `mutate()`.
-  [[nodiscard]] std::vector<std::vector<double>> ask(const Archive& archive, Rng& rng,
+  [[nodiscard]] std::vector<std::vector<double>> ask(const Archive& archive,
+                                                     Rng& rng,
                                                      std::size_t batch_size) override;
 
  private:
