@@ -186,6 +186,26 @@ TEST(MapElitesTest, RunStopsExactlyAtTheEvaluationBudget) {
   EXPECT_EQ(me.num_evaluations(), 1300U);
 }
 
+TEST(MapElitesTest, AThrowingEvaluatorLeavesTheObjectUsable) {
+  MapElites me = toy_map_elites(small_batches());
+  me.run(evaluate_batch, 100);
+  const BatchEvaluate failing = [](const Batch&) -> std::vector<Evaluation> {
+    throw std::runtime_error("simulator crashed");
+  };
+  EXPECT_THAT([&] { me.run(failing, 200); },
+              ThrowsMessage<std::runtime_error>(HasSubstr("simulator crashed")));
+  EXPECT_FALSE(me.has_outstanding_batch());
+  EXPECT_EQ(me.num_evaluations(), 100U);
+  const BatchEvaluate wrong_count = [](const Batch& b) {
+    return std::vector<Evaluation>(b.size() + 1);
+  };
+  EXPECT_THAT([&] { me.run(wrong_count, 200); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("51 evaluations for 50 genomes")));
+  EXPECT_FALSE(me.has_outstanding_batch());
+  me.run(evaluate_batch, 150);
+  EXPECT_EQ(me.num_evaluations(), 150U);
+}
+
 TEST(MapElitesTest, HistoryRowsAgreeWithTheArchive) {
   MapElites me = toy_map_elites(small_batches());
   std::uint64_t total_new = 0;

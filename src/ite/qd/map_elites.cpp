@@ -117,15 +117,13 @@ void MapElites::run(const BatchEvaluate& evaluate,
   ITE_CHECK(static_cast<bool>(evaluate), "MapElites::run: no evaluate function");
   while (num_evaluations_ < max_evaluations) {
     const Batch batch = ask(max_evaluations - num_evaluations_);
-    std::vector<Evaluation> evaluations;
     try {
-      evaluations = evaluate(batch);
+      (void)tell(batch, evaluate(batch));
     } catch (...) {
       // leave the object usable: the batch is dropped, its draws are not undone
       outstanding_.reset();
       throw;
     }
-    (void)tell(batch, evaluations);
     if (progress) {
       progress(history_.back());
     }

@@ -102,7 +102,9 @@ class MapElites {
   /// @param max_evaluations the total evaluation count to stop at
   /// @param progress called after every generation with its statistics (may be empty)
   /// @throws whatever `evaluate` or `progress` throws; std::invalid_argument when `evaluate`
-  ///         returns the wrong number of evaluations
+  ///         returns the wrong number of evaluations. When `evaluate` throws, its batch is
+  ///         dropped (the next ask reuses its evaluation indices, but the generator has moved
+  ///         on), so for a reproducible run resume from the last `state()` instead.
   void run(const BatchEvaluate& evaluate,
            std::uint64_t max_evaluations,
            const ProgressCallback& progress = {});
