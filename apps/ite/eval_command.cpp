@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "apps/ite/commands.hpp"
+#include "ite/core/atomic_file.hpp"
 #include "ite/core/error.hpp"
 #include "ite/core/parallel.hpp"
 #include "ite/robots/hexapod/damage.hpp"
@@ -39,7 +40,50 @@ struct EvalOptions {
   bool bench{false};
   std::string variant{"map"};
   double dt_s{0.0};
+  std::string telemetry;
 };
+
+/// The telemetry of one trial as CSV, one row per physics step.
+std::string telemetry_csv(const hx::Telemetry& t) {
+  std::string out = "time_s,x_m,y_m,z_m,qw,qx,qy,qz,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s";
+  for (int leg = 0; leg < hx::kNumLegs; ++leg) {
+    out += fmt::format(",contact{}", leg);
+  }
+  for (int leg = 0; leg < hx::kNumLegs; ++leg) {
+    out += fmt::format(",fx{0}_n,fy{0}_n,fz{0}_n", leg);
+  }
+  for (int j = 0; j < hx::kNumJoints; ++j) {
+    out += fmt::format(",angle{}_rad", j);
+  }
+  for (int j = 0; j < hx::kNumJoints; ++j) {
+    out += fmt::format(",torque{}_nm", j);
+  }
+  out += "\n";
+  for (std::size_t k = 0; k < t.time_s.size(); ++k) {
+    const Eigen::Vector3d& p = t.base_position_m[k];
+    const Eigen::Quaterniond& q = t.base_orientation[k];
+    const Eigen::Vector3d& v = t.base_linear_velocity_m_s[k];
+    const Eigen::Vector3d& w = t.base_angular_velocity_rad_s[k];
+    out += fmt::format("{:.3f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.5f},{:.5f},"
+                       "{:.5f},{:.5f},{:.5f},{:.5f}",
+                       t.time_s[k], p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z(), v.x(), v.y(),
+                       v.z(), w.x(), w.y(), w.z());
+    for (bool c : t.foot_contact[k]) {
+      out += c ? ",1" : ",0";
+    }
+    for (const Eigen::Vector3d& f : t.foot_force_n[k]) {
+      out += fmt::format(",{:.4f},{:.4f},{:.4f}", f.x(), f.y(), f.z());
+    }
+    for (double a : t.joint_angle_rad[k]) {
+      out += fmt::format(",{:.5f}", a);
+    }
+    for (double tq : t.joint_torque_nm[k]) {
+      out += fmt::format(",{:.5f}", tq);
+    }
+    out += "\n";
+  }
+  return out;
+}
 
 const char* status_name(hx::TrialResult::Status s) {
   switch (s) {
@@ -156,8 +200,19 @@ void run_eval(const EvalOptions& opt) {
                params.size(), rate, eta, (tty && done != params.size()) ? "" : "\n");
     std::fflush(stderr);
   };
-  const std::vector<hx::TrialResult> results =
-      hx::evaluate_all(model, world, config, params, num_threads, on_done);
+  if (!opt.telemetry.empty() && params.size() != 1) {
+    throw ConfigError(fmt::format("--telemetry {}: records one trial, but {} controllers were given",
+                                  opt.telemetry, params.size()));
+  }
+  std::vector<hx::TrialResult> results;
+  if (!opt.telemetry.empty()) {
+    hx::HexapodEvaluator evaluator(model, world, config);
+    hx::Telemetry telemetry;
+    results.push_back(evaluator.run(params[0], &telemetry));
+    write_file_atomically(opt.telemetry, telemetry_csv(telemetry));
+  } else {
+    results = hx::evaluate_all(model, world, config, params, num_threads, on_done);
+  }
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -225,6 +280,9 @@ void add_eval_command(CLI::App& app) {
                   "physics step in s (default: the 2015 simulator's 0.015; for convergence "
                   "studies: it must divide 0.03; contacts stay sampled every 0.03 s and the "
                   "contact's spring and damper constants are kept)");
+  cmd->add_option("--telemetry", opt->telemetry,
+                  "write the trial's signals (body pose and velocity, foot contacts and forces, "
+                  "joint angles and torques, every step) to this CSV file; one controller only");
   cmd->add_flag("--json", opt->json, "one JSON object per controller and line");
   cmd->add_flag("--quiet", opt->quiet, "no progress on stderr");
   cmd->add_flag("--bench", opt->bench, "report timing (evaluations per second) on stderr");

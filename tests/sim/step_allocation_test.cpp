@@ -2,6 +2,8 @@
 // keep their memory, and the plant preallocates everything it touches. This binary interposes
 // malloc/calloc/realloc (glibc resolves ODE's calls to ours) to count them; it is not built
 // under the sanitizers, which interpose malloc themselves.
+#include <malloc.h>
+
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -21,17 +23,17 @@ namespace {
 std::atomic<long> g_allocations{0};
 }  // namespace
 
-extern "C" void* malloc(std::size_t size) {
+extern "C" void* malloc(std::size_t size) noexcept {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   return __libc_malloc(size);
 }
 
-extern "C" void* calloc(std::size_t n, std::size_t size) {
+extern "C" void* calloc(std::size_t n, std::size_t size) noexcept {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   return __libc_calloc(n, size);
 }
 
-extern "C" void* realloc(void* p, std::size_t size) {
+extern "C" void* realloc(void* p, std::size_t size) noexcept {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   return __libc_realloc(p, size);
 }
@@ -68,6 +70,41 @@ TEST(StepAllocationTest, NoAllocationInTheStepLoopAfterWarmUp) {
   }
   EXPECT_EQ(g_allocations.load() - before, 0) << "allocations during 334 steps";
   EXPECT_GT(before, 0) << "the counter works";
+}
+
+}  // namespace
+}  // namespace ite::sim::ode
+
+
+#include "ite/robots/hexapod/evaluator.hpp"
+
+namespace ite::sim::ode {
+namespace {
+
+// per failed trial ODE leaks the self-threaded implementation's few job records (LeakSanitizer:
+// about 600 bytes; the allocator's in-use count grows by about 6 KB with its bookkeeping): its
+// destructor asserts on their stale list. The 1.1 MB step arena the failed step held is
+// reclaimed (StepMemory); without that, 100 failures would leak over 100 MB.
+constexpr double kMaxLeakPerFailureBytes = 16384.0;
+
+TEST(StepAllocationTest, FailedTrialsDoNotLeakTheStepArena) {
+  hx::HexapodParams p;
+  p.coxa.mass_kg = 1e-8;
+  p.femur.mass_kg = 1e-8;
+  p.tibia.mass_kg = 1e-8;
+  const RobotModel model = hx::build_model(p, hx::Damage{});
+  hx::EvalConfig config;
+  config.initial_settle.max_steps = 0;
+  hx::HexapodEvaluator evaluator(model, WorldConfig{}, config);
+  ASSERT_EQ(evaluator.run(hx::reference_gait()).status, hx::TrialResult::Status::kInvalid);
+  const auto in_use = [] { return static_cast<double>(mallinfo2().uordblks); };
+  const double before = in_use();
+  constexpr int kFailures = 100;
+  for (int i = 0; i < kFailures; ++i) {
+    ASSERT_EQ(evaluator.run(hx::reference_gait()).status, hx::TrialResult::Status::kInvalid);
+  }
+  const double leaked = in_use() - before;
+  EXPECT_LT(leaked / kFailures, kMaxLeakPerFailureBytes) << leaked << " bytes in total";
 }
 
 }  // namespace

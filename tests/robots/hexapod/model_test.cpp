@@ -86,8 +86,9 @@ TEST(HexapodModelTest, ShortenedUnpoweredAndRepairedLegsChangeOnlyThatLeg) {
   EXPECT_NEAR(t2.position_m.z() + 0.5 * t2.shape.total_length_m,
               body_named(intact, "tibia2").position_m.z() + 0.0725, kTol);
   EXPECT_NEAR(body_named(shortened, "tibia1").shape.total_length_m, 0.145, kTol);
-  const sim::Body& tiny = body_named(
-      build_model(HexapodParams{}, parse_damages({"shortened:2:0.2"})), "tibia2");
+  const sim::RobotModel very_short =
+      build_model(HexapodParams{}, parse_damages({"shortened:2:0.2"}));
+  const sim::Body& tiny = body_named(very_short, "tibia2");
   EXPECT_LE(2.0 * tiny.shape.radius_m, tiny.shape.total_length_m + kTol);
 
   const sim::RobotModel unpowered = build_model(HexapodParams{}, parse_damages({"unpowered:4"}));

@@ -4,6 +4,8 @@
 #include <csetjmp>
 #include <cstdarg>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <mutex>
 
 #include <ode/ode.h>
@@ -19,6 +21,7 @@ struct Frame {
   std::jmp_buf jump{};
   std::array<char, 512> message{};
   int num_warnings{0};
+  StepMemory* memory{nullptr};
 };
 
 thread_local Frame* t_frame = nullptr;
@@ -54,7 +57,75 @@ extern "C" void on_ode_message(int /*errnum*/, const char* /*msg*/, va_list /*ap
   }
 }
 
+// ODE's step-memory manager hooks: they have no context argument, so they find the plant's
+// tracker through the guarded call active on this thread
+void* alloc_block(dsizeint size) {
+  void* block = std::malloc(size);
+  if (block != nullptr && t_frame != nullptr && t_frame->memory != nullptr) {
+    t_frame->memory->add(block);
+  }
+  return block;
+}
+
+void* shrink_block(void* block, dsizeint /*size*/, dsizeint new_size) {
+  // ODE's contract: the head of the block is kept. A fresh block and a copy keep the tracker
+  // simple (shrinking happens only when ODE trims an oversized arena).
+  void* smaller = std::malloc(new_size);
+  if (smaller == nullptr) {
+    return nullptr;
+  }
+  std::memcpy(smaller, block, new_size);
+  if (t_frame != nullptr && t_frame->memory != nullptr) {
+    t_frame->memory->replace(block, smaller);
+  }
+  std::free(block);
+  return smaller;
+}
+
+void free_block(void* block, dsizeint /*size*/) {
+  if (t_frame != nullptr && t_frame->memory != nullptr) {
+    t_frame->memory->remove(block);
+  }
+  std::free(block);
+}
+
+const dWorldStepMemoryFunctionsInfo kStepMemoryFunctions = {
+    sizeof(dWorldStepMemoryFunctionsInfo), &alloc_block, &shrink_block, &free_block};
+
 }  // namespace
+
+void StepMemory::attach(void* world) {
+  dWorldSetStepMemoryManager(static_cast<dWorldID>(world), &kStepMemoryFunctions);
+}
+
+void StepMemory::add(void* block) { blocks_.push_back(block); }
+
+void StepMemory::replace(void* old_block, void* new_block) {
+  for (void*& b : blocks_) {
+    if (b == old_block) {
+      b = new_block;
+      return;
+    }
+  }
+  blocks_.push_back(new_block);
+}
+
+void StepMemory::remove(void* block) {
+  for (std::size_t i = 0; i < blocks_.size(); ++i) {
+    if (blocks_[i] == block) {
+      blocks_[i] = blocks_.back();
+      blocks_.pop_back();
+      return;
+    }
+  }
+}
+
+void StepMemory::free_all() {
+  for (void* b : blocks_) {
+    std::free(b);
+  }
+  blocks_.clear();
+}
 
 void init_engine() {
   static std::once_flag once;
@@ -67,8 +138,9 @@ void init_engine() {
   dAllocateODEDataForThread(dAllocateMaskAll);
 }
 
-GuardResult run_guarded(void (*fn)(void*), void* context) {
+GuardResult run_guarded(void (*fn)(void*), void* context, StepMemory* memory) {
   Frame frame;
+  frame.memory = memory;
   Frame* const outer = t_frame;
   t_frame = &frame;
   if (setjmp(frame.jump) == 0) {

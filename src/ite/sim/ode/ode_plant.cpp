@@ -134,7 +134,7 @@ class OdePlant final : public Plant {
           dSpaceCollide(p->space_, p, &OdePlant::near_callback);
           dWorldStep(p->world_, p->step_dt_);
         },
-        this);
+        this, &step_memory_);
     num_warnings_ += guarded.num_warnings;
     if (!guarded.ok) {
       broken_ = true;
@@ -304,6 +304,7 @@ class OdePlant final : public Plant {
 
   void build_world() {
     world_ = dWorldCreate();
+    step_memory_.attach(world_);
     // ODE's default threading implementation is shared by all worlds: give each its own
     threading_ = dThreadingAllocateSelfThreadedImplementation();
     dWorldSetStepThreadingImplementation(world_, dThreadingImplementationGetFunctions(threading_),
@@ -434,9 +435,10 @@ class OdePlant final : public Plant {
     if (world_ == nullptr) {
       return;
     }
-    // after a failed step ODE's internals (the threading implementation's job list, the step
-    // arena) may be mid-operation and assert on destruction: destroy under the guard, and leak
-    // what cannot be destroyed rather than abort
+    // after a failed step ODE's internals may be mid-operation: the step arena the step held is
+    // never returned to the world (StepMemory frees it below) and the threading
+    // implementation's job list is stale, so freeing it asserts: it is leaked (about 600 bytes
+    // per failed step, tests/lsan.supp). Everything is destroyed under the guard.
     const GuardResult guarded = run_guarded(
         [](void* self) {
           auto* p = static_cast<OdePlant*>(self);
@@ -457,8 +459,10 @@ class OdePlant final : public Plant {
           }
           p->threading_ = nullptr;
         },
-        this);
+        this, &step_memory_);
     num_warnings_ += guarded.num_warnings;
+    // what the world could not free: the step arenas a failed step never returned
+    step_memory_.free_all();
     world_ = nullptr;
     space_ = nullptr;
     joint_group_ = nullptr;
@@ -468,6 +472,7 @@ class OdePlant final : public Plant {
 
   const RobotModel& model_;
   WorldConfig config_;
+  StepMemory step_memory_;  // declared before the world: outlives it
   dWorldID world_{nullptr};
   dThreadingImplementationID threading_{nullptr};
   dSpaceID space_{nullptr};

@@ -1,0 +1,4 @@
+ite_add_test(NAME gp_test
+             SOURCES kernel_test.cpp
+             LIBS ite::gp
+             LABELS unit)
