@@ -1,0 +1,159 @@
+#include "ite/gp/cholesky.hpp"
+
+#include <cassert>
+#include <cmath>
+#include <string>
+
+#include "ite/core/check.hpp"
+#include "ite/core/error.hpp"
+#include "ite/gp/format.hpp"
+
+namespace ite::gp {
+
+IncrementalCholesky::IncrementalCholesky(int capacity) {
+  reserve(capacity);
+}
+
+void IncrementalCholesky::reserve(int capacity) {
+  ITE_CHECK(capacity >= 0, "IncrementalCholesky::reserve: capacity = " + std::to_string(capacity)
+                               + ", expected >= 0");
+  packed_.reserve(row_offset(capacity));
+}
+
+int IncrementalCholesky::capacity() const {
+  // largest r with r (r + 1) / 2 <= storage capacity
+  const auto storage = static_cast<double>(packed_.capacity());
+  auto rows = static_cast<int>((std::sqrt(8.0 * storage + 1.0) - 1.0) / 2.0);
+  while (row_offset(rows + 1) <= packed_.capacity()) {
+    ++rows;
+  }
+  while (rows > 0 && row_offset(rows) > packed_.capacity()) {
+    --rows;
+  }
+  return rows;
+}
+
+void IncrementalCholesky::add_row(const Eigen::Ref<const Eigen::VectorXd>& cross, double diagonal) {
+  const int n = size_;
+  ITE_CHECK(cross.size() == n, "IncrementalCholesky::add_row: row " + std::to_string(n) + " has "
+                                   + std::to_string(cross.size())
+                                   + " off-diagonal entries, expected " + std::to_string(n));
+  if (!std::isfinite(diagonal)) {
+    throw NumericalError("IncrementalCholesky::add_row: row " + std::to_string(n)
+                         + ": diagonal entry = " + detail::format_number(diagonal)
+                         + ", expected finite");
+  }
+  for (Eigen::Index j = 0; j < cross.size(); ++j) {
+    if (!std::isfinite(cross(j))) {
+      throw NumericalError("IncrementalCholesky::add_row: row " + std::to_string(n) + ": entry "
+                           + std::to_string(j) + " = " + detail::format_number(cross(j))
+                           + ", expected finite");
+    }
+  }
+
+  // forward substitution L l = cross, written straight into the new packed row
+  const std::size_t offset = row_offset(n);
+  packed_.resize(offset + static_cast<std::size_t>(n) + 1);
+  double* const row = packed_.data() + offset;
+  double squared_norm = 0.0;
+  for (int j = 0; j < n; ++j) {
+    const double* const row_j = packed_.data() + row_offset(j);
+    const Eigen::Map<const Eigen::VectorXd> head_j(row_j, j);
+    const Eigen::Map<const Eigen::VectorXd> solved(row, j);
+    const double value = (cross(j) - head_j.dot(solved)) / row_j[j];
+    row[j] = value;
+    squared_norm += value * value;
+  }
+
+  // the new pivot, checked before it is taken: rounding must not turn into NaNs downstream
+  const double pivot_squared = diagonal - squared_norm;
+  const double min_pivot_squared = kMinRelativePivotSquared * diagonal;
+  if (!std::isfinite(pivot_squared) || pivot_squared <= min_pivot_squared) {
+    packed_.resize(offset);
+    throw NumericalError("IncrementalCholesky::add_row: row " + std::to_string(n)
+                         + ": pivot^2 = " + detail::format_number(pivot_squared) + " (diagonal "
+                         + detail::format_number(diagonal) + " minus squared norm "
+                         + detail::format_number(squared_norm) + "), expected > "
+                         + detail::format_number(min_pivot_squared) + " ("
+                         + detail::format_number(kMinRelativePivotSquared)
+                         + " x diagonal): the matrix is not positive definite");
+  }
+  row[n] = std::sqrt(pivot_squared);
+  ++size_;
+}
+
+Eigen::MatrixXd IncrementalCholesky::factor() const {
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(size_, size_);
+  for (int i = 0; i < size_; ++i) {
+    const double* const row_i = packed_.data() + row_offset(i);
+    for (int j = 0; j <= i; ++j) {
+      L(i, j) = row_i[j];
+    }
+  }
+  return L;
+}
+
+double IncrementalCholesky::at(int row, int col) const {
+  assert(0 <= col && col <= row && row < size_);
+  return packed_[row_offset(row) + static_cast<std::size_t>(col)];
+}
+
+Eigen::VectorXd IncrementalCholesky::solve_lower(const Eigen::Ref<const Eigen::VectorXd>& b) const {
+  ITE_CHECK(b.size() == size_, "IncrementalCholesky::solve_lower: right-hand side of size "
+                                   + std::to_string(b.size()) + ", expected "
+                                   + std::to_string(size_));
+  Eigen::VectorXd x(size_);
+  for (int i = 0; i < size_; ++i) {
+    const double* const row_i = packed_.data() + row_offset(i);
+    const Eigen::Map<const Eigen::VectorXd> head_i(row_i, i);
+    x(i) = (b(i) - head_i.dot(x.head(i))) / row_i[i];
+  }
+  return x;
+}
+
+Eigen::VectorXd IncrementalCholesky::solve(const Eigen::Ref<const Eigen::VectorXd>& b) const {
+  ITE_CHECK(b.size() == size_, "IncrementalCholesky::solve: right-hand side of size "
+                                   + std::to_string(b.size()) + ", expected "
+                                   + std::to_string(size_));
+  Eigen::VectorXd x = solve_lower(b);
+  // back substitution Lᵀ x = z, row by row from the bottom
+  for (int i = size_ - 1; i >= 0; --i) {
+    const double* const row_i = packed_.data() + row_offset(i);
+    x(i) /= row_i[i];
+    const Eigen::Map<const Eigen::VectorXd> head_i(row_i, i);
+    x.head(i) -= x(i) * head_i;
+  }
+  return x;
+}
+
+void IncrementalCholesky::solve_lower_in_place(Eigen::Ref<Eigen::MatrixXd> b) const {
+  ITE_CHECK(b.rows() == size_, "IncrementalCholesky::solve_lower_in_place: right-hand sides have "
+                                   + std::to_string(b.rows()) + " rows, expected "
+                                   + std::to_string(size_));
+  for (int i = 0; i < size_; ++i) {
+    const double* const row_i = packed_.data() + row_offset(i);
+    if (i > 0) {
+      const Eigen::Map<const Eigen::RowVectorXd> head_i(row_i, i);
+      b.row(i).noalias() -= head_i * b.topRows(i);
+    }
+    b.row(i) *= 1.0 / row_i[i];
+  }
+}
+
+void IncrementalCholesky::solve_lower_rows_in_place(Eigen::Ref<Eigen::MatrixXd> b) const {
+  ITE_CHECK(b.cols() == size_,
+            "IncrementalCholesky::solve_lower_rows_in_place: right-hand sides "
+            "have "
+                + std::to_string(b.cols()) + " columns, expected " + std::to_string(size_));
+  for (int j = 0; j < size_; ++j) {
+    const double* const row_j = packed_.data() + row_offset(j);
+    if (j > 0) {
+      const Eigen::Map<const Eigen::VectorXd> head_j(row_j, j);
+      b.col(j).noalias() -= b.leftCols(j) * head_j;
+    }
+    // one division per column, not per entry (the divider is the bottleneck otherwise)
+    b.col(j) *= 1.0 / row_j[j];
+  }
+}
+
+}  // namespace ite::gp
