@@ -1,4 +1,4 @@
 ite_add_test(NAME gp_test
-             SOURCES kernel_test.cpp cholesky_test.cpp
+             SOURCES kernel_test.cpp cholesky_test.cpp gaussian_process_test.cpp
              LIBS ite::gp
              LABELS unit)
