@@ -383,6 +383,55 @@ TEST(IsoLineEmitterTest, AskIsReproducibleBySeed) {
   EXPECT_EQ(IsoLineEmitterConfig{}.line_stddev, 0.2);
 }
 
+// ---------------------------------------------------------------- ask = parents + variation
+
+Archive archive_of_five() {
+  Archive archive = toy_archive();
+  add_genome(archive, {0.05, 0.1, 0.95});
+  add_genome(archive, {0.6, 0.7, 0.0});
+  add_genome(archive, {0.35, 0.95, 0.5});
+  add_genome(archive, {0.95, 0.35, 0.25});
+  add_genome(archive, {0.15, 0.55, 0.75});
+  return archive;
+}
+
+TEST(ParentSamplerTest, DrawsTheSameParentsAsSampleElite) {
+  const Archive archive = archive_of_five();
+  const ParentSampler sampler(archive);
+  Rng a(19);
+  Rng b(19);
+  for (int i = 0; i < 1000; ++i) {
+    ASSERT_EQ(&sampler.sample(a), &archive.sample_elite(b));
+  }
+  EXPECT_THAT([] { const ParentSampler empty(toy_archive()); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("the archive is empty")));
+}
+
+TEST(EmitterAskTest, EachAskIsSampleEliteFollowedByTheVariation) {
+  const Archive archive = archive_of_five();
+  constexpr std::size_t kBatch = 300;
+  SampledEmitter sampled_emitter = sampled(3, 0.2);
+  PolynomialMutationEmitter polynomial_emitter(PolynomialEmitterConfig{.genome_dim = 3});
+  IsoLineEmitter iso_line_emitter(IsoLineEmitterConfig{.genome_dim = 3});
+  Rng a(20);
+  Rng b(20);
+  const auto from_sampled = sampled_emitter.ask(archive, a, kBatch);
+  const auto from_polynomial = polynomial_emitter.ask(archive, a, kBatch);
+  const auto from_iso_line = iso_line_emitter.ask(archive, a, kBatch);
+  for (std::size_t i = 0; i < kBatch; ++i) {
+    ASSERT_EQ(from_sampled[i], sampled_emitter.mutate(archive.sample_elite(b).genome, b));
+  }
+  for (std::size_t i = 0; i < kBatch; ++i) {
+    ASSERT_EQ(from_polynomial[i], polynomial_emitter.mutate(archive.sample_elite(b).genome, b));
+  }
+  for (std::size_t i = 0; i < kBatch; ++i) {
+    const Elite& x_i = archive.sample_elite(b);
+    const Elite& x_j = archive.sample_elite(b);
+    ASSERT_EQ(from_iso_line[i], iso_line_emitter.vary(x_i.genome, x_j.genome, b));
+  }
+  EXPECT_TRUE(a == b);
+}
+
 // ---------------------------------------------------------------- configs
 
 TEST(EmitterConfigTest, InvalidConfigurationsNameTheFieldValueAndExpectation) {

@@ -15,4 +15,13 @@ void check_parent_archive(const Archive& archive, std::size_t genome_dim, const 
                 + std::to_string(genome_dim) + " (the emitter's genome_dim)");
 }
 
+ParentSampler::ParentSampler(const Archive& archive)
+    : archive_(&archive), filled_(archive.filled_cells()) {
+  ITE_CHECK(!filled_.empty(), "ParentSampler: the archive is empty");
+}
+
+const Elite& ParentSampler::sample(Rng& rng) const {
+  return *archive_->elite(filled_[rng.uniform_int(filled_.size())]);
+}
+
 }  // namespace ite::qd

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "ite/core/rng.hpp"
@@ -48,6 +49,24 @@ class Emitter {
     (void)genomes;
     (void)statuses;
   }
+};
+
+/// Uniform parent selection for one batch: the same draws and the same parents as calling
+/// `Archive::sample_elite(rng)` each time, from a snapshot of the filled cells taken once (so
+/// the archive must not change while the sampler is used).
+class ParentSampler {
+ public:
+  /// @param archive borrowed for the sampler's lifetime; must not be empty
+  /// @throws std::invalid_argument when the archive is empty
+  explicit ParentSampler(const Archive& archive);
+
+  /// @param rng one `uniform_int(num_elites)` draw
+  /// @returns the elite of the k-th filled cell (cell order) for a draw k
+  [[nodiscard]] const Elite& sample(Rng& rng) const;
+
+ private:
+  const Archive* archive_;
+  std::vector<std::int64_t> filled_;
 };
 
 /// @throws std::invalid_argument unless the archive has elites whose genomes have `genome_dim`

@@ -58,9 +58,10 @@ std::vector<std::vector<double>> IsoLineEmitter::ask(const Archive& archive,
   check_parent_archive(archive, config_.genome_dim, "IsoLineEmitter::ask");
   std::vector<std::vector<double>> offspring;
   offspring.reserve(batch_size);
+  const ParentSampler parents(archive);
   for (std::size_t i = 0; i < batch_size; ++i) {
-    const Elite& first = archive.sample_elite(rng);
-    const Elite& second = archive.sample_elite(rng);
+    const Elite& first = parents.sample(rng);
+    const Elite& second = parents.sample(rng);
     offspring.push_back(vary(first.genome, second.genome, rng));
   }
   return offspring;

@@ -70,8 +70,9 @@ std::vector<std::vector<double>> PolynomialMutationEmitter::ask(const Archive& a
   check_parent_archive(archive, config_.genome_dim, "PolynomialMutationEmitter::ask");
   std::vector<std::vector<double>> offspring;
   offspring.reserve(batch_size);
+  const ParentSampler parents(archive);
   for (std::size_t i = 0; i < batch_size; ++i) {
-    offspring.push_back(mutate(archive.sample_elite(rng).genome, rng));
+    offspring.push_back(mutate(parents.sample(rng).genome, rng));
   }
   return offspring;
 }

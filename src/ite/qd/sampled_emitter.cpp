@@ -63,9 +63,9 @@ std::vector<std::vector<double>> SampledEmitter::ask(const Archive& archive,
   check_parent_archive(archive, config_.genome_dim, "SampledEmitter::ask");
   std::vector<std::vector<double>> offspring;
   offspring.reserve(batch_size);
+  const ParentSampler parents(archive);
   for (std::size_t i = 0; i < batch_size; ++i) {
-    const Elite& parent = archive.sample_elite(rng);
-    offspring.push_back(mutate(parent.genome, rng));
+    offspring.push_back(mutate(parents.sample(rng).genome, rng));
   }
   return offspring;
 }
