@@ -1,0 +1,1 @@
+ite_add_bench(gp_bench ite::gp)
