@@ -7,6 +7,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libode-dev libeigen3-dev libcli11-dev nlohmann-json3-dev libfmt-dev libtomlplusplus-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
+  zlib1g-dev libopenmpi-dev openmpi-bin
 )
 
 missing=()

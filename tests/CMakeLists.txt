@@ -16,6 +16,7 @@ function(ite_add_test)
 endfunction()
 
 add_subdirectory(core)
+add_subdirectory(io)
 foreach(module qd gp)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt AND NOT ${module} IN_LIST ITE_EXCLUDE)
     add_subdirectory(${module})

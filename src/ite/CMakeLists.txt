@@ -1,5 +1,6 @@
 add_subdirectory(core)
 add_subdirectory(qd)
+add_subdirectory(io)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/gp/CMakeLists.txt AND NOT "gp" IN_LIST ITE_EXCLUDE)
   add_subdirectory(gp)
 endif()

@@ -1,0 +1,124 @@
+#include "ite/io/map_text.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fmt/format.h>
+#include <fstream>
+#include <sstream>
+
+#include "ite/core/error.hpp"
+
+namespace ite::io {
+
+namespace {
+
+std::size_t descriptor_dim_of(const qd::CellSpace& cells) {
+  return std::visit([](const auto& c) { return c.num_dims(); }, cells);
+}
+
+}  // namespace
+
+std::string to_ite2015_text(const MapFile& map) {
+  std::string out;
+  for (const qd::Elite& e : map.elites) {
+    for (double d : e.descriptor) {
+      out += fmt::format("{} ", d);
+    }
+    out += fmt::format("{}", e.fitness);
+    for (double g : e.genome) {
+      out += fmt::format(" {}", g);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+MapFile read_ite2015_text(const std::filesystem::path& path, qd::CellSpace cells,
+                          std::size_t genome_dim, MapInfo info) {
+  std::ifstream in(path);
+  if (!in) {
+    throw IoError(fmt::format("{}: cannot open the 2015 archive", path.string()));
+  }
+  const std::size_t descriptor_dim = descriptor_dim_of(cells);
+  const std::size_t expected = descriptor_dim + 1 + genome_dim;
+  qd::Archive archive(cells, qd::ArchiveConfig{qd::InsertionRule::kElitist, 0.0, -1.0});
+  std::vector<int> line_of_cell(static_cast<std::size_t>(archive.num_cells()), 0);
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    const std::size_t first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') {
+      continue;
+    }
+    std::istringstream s(line);
+    std::vector<double> values;
+    std::string tok;
+    while (s >> tok) {
+      char* end = nullptr;
+      errno = 0;
+      const double v = std::strtod(tok.c_str(), &end);
+      if (end == tok.c_str() || *end != '\0' || errno == ERANGE || !std::isfinite(v)) {
+        throw ConfigError(fmt::format("{}:{}: value {} ('{}') is not a finite number",
+                                      path.string(), number, values.size() + 1, tok));
+      }
+      values.push_back(v);
+    }
+    if (values.size() != expected) {
+      throw ConfigError(fmt::format("{}:{}: found {} numbers, expected {} ({} descriptor values, "
+                                    "the fitness, {} parameters)",
+                                    path.string(), number, values.size(), expected,
+                                    descriptor_dim, genome_dim));
+    }
+    const std::span<const double> descriptor(values.data(), descriptor_dim);
+    const double fitness = values[descriptor_dim];
+    const std::span<const double> genome(values.data() + descriptor_dim + 1, genome_dim);
+    for (std::size_t k = 0; k < genome_dim; ++k) {
+      if (genome[k] < 0.0 || genome[k] > 1.0) {
+        throw ConfigError(fmt::format("{}:{}: parameter p{} = {}, expected a number in [0, 1]",
+                                      path.string(), number, k, genome[k]));
+      }
+    }
+    const auto cell = archive.index_of(descriptor);
+    if (!cell) {
+      throw ConfigError(fmt::format("{}:{}: the descriptor has no cell", path.string(), number));
+    }
+    int& previous = line_of_cell[static_cast<std::size_t>(*cell)];
+    if (previous != 0) {
+      throw ConfigError(fmt::format("{}:{}: falls in cell {} like line {}; a 2015 archive holds "
+                                    "one elite per cell",
+                                    path.string(), number, *cell, previous));
+    }
+    previous = number;
+    (void)archive.add(genome, fitness, descriptor, static_cast<std::uint64_t>(number));
+  }
+  MapFile map = map_from_archive(archive, std::move(info));
+  map.genome_dim = genome_dim;
+  return map;
+}
+
+std::string to_csv(const MapFile& map) {
+  const std::size_t descriptor_dim = descriptor_dim_of(map.cells);
+  std::string out = "cell_index,evaluation_index,fitness";
+  for (std::size_t k = 0; k < descriptor_dim; ++k) {
+    out += fmt::format(",d{}", k);
+  }
+  for (std::size_t k = 0; k < map.genome_dim; ++k) {
+    out += fmt::format(",p{}", k);
+  }
+  out += '\n';
+  for (const qd::Elite& e : map.elites) {
+    out += fmt::format("{},{},{}", e.cell_index, e.evaluation_index, e.fitness);
+    for (double d : e.descriptor) {
+      out += fmt::format(",{}", d);
+    }
+    for (double g : e.genome) {
+      out += fmt::format(",{}", g);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+}  // namespace ite::io
