@@ -2,6 +2,7 @@
 
 #include <limits>
 #include <stdexcept>
+#include <vector>
 
 #include <Eigen/Cholesky>
 #include <gmock/gmock.h>
@@ -9,6 +10,7 @@
 
 #include "gp/random_points.hpp"
 #include "ite/core/error.hpp"
+#include "ite/gp/simd.hpp"
 
 namespace ite::gp {
 namespace {
@@ -96,6 +98,43 @@ TEST(IncrementalCholeskyTest, SolvesMatchDenseSolves) {
   const Eigen::MatrixXd expected_rows =
       L.triangularView<Eigen::Lower>().solve(rows.transpose()).transpose();
   EXPECT_LT(relative_error(solved_rows, expected_rows), kRelativeTolerance);
+}
+
+TEST(IncrementalCholeskyTest, RowSolveIsBitIdenticalAcrossInstructionSets) {
+  const int n = 23;
+  const IncrementalCholesky cholesky = factor_row_by_row(random_spd(n, 12));
+  test_util::Uniform uniform(13);
+  const Eigen::MatrixXd rows = uniform.matrix(1003, n, -1.0, 1.0);
+  Eigen::MatrixXd best = rows;
+  cholesky.solve_lower_rows_in_place(best);  // AVX2 where available
+  // the packed factor, as IncrementalCholesky stores it
+  std::vector<double> packed;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j <= i; ++j) {
+      packed.push_back(cholesky.at(i, j));
+    }
+  }
+  Eigen::MatrixXd baseline = rows;
+  detail::solve_lower_rows({.packed_factor = packed.data(),
+                            .size = n,
+                            .b = baseline.data(),
+                            .num_rows = baseline.rows(),
+                            .b_stride = baseline.outerStride()},
+                           detail::Isa::kBaseline);
+  Eigen::MatrixXd scalar = rows;
+  for (Eigen::Index r = 0; r < scalar.rows(); ++r) {  // one row at a time: the scalar tail
+    detail::solve_lower_rows({.packed_factor = packed.data(),
+                              .size = n,
+                              .b = scalar.data() + r,
+                              .num_rows = 1,
+                              .b_stride = scalar.outerStride()},
+                             detail::Isa::kBaseline);
+  }
+  EXPECT_TRUE((best.array() == baseline.array()).all());
+  EXPECT_TRUE((scalar.array() == baseline.array()).all());
+  if (!detail::avx2_available()) {
+    GTEST_SKIP() << "no AVX2 on this processor or in this build: only SSE2 and scalar compared";
+  }
 }
 
 TEST(IncrementalCholeskyTest, NonPositiveDefiniteRowThrowsAndLeavesTheFactorUnchanged) {

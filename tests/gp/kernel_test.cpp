@@ -9,6 +9,7 @@
 
 #include "gp/random_points.hpp"
 #include "ite/core/error.hpp"
+#include "ite/gp/simd.hpp"
 
 namespace ite::gp {
 namespace {
@@ -169,6 +170,56 @@ TEST(KernelTest, CrossCovarianceMatchesScalarValuesOverTheWholeRange) {
                   kBatchedRelativeTolerance * (1.0 + exponent) * expected)
           << "row " << i << ", exponent " << exponent;
     }
+  }
+}
+
+// the SSE2, AVX2 and scalar code paths perform the same IEEE operations in the same order
+TEST(KernelTest, InstructionSetsGiveBitIdenticalCovariances) {
+  test_util::Uniform uniform(11);
+  for (const int dim : {1, 2, 6, 7}) {
+    const Eigen::MatrixXd a = uniform.matrix(1001, dim, 0.0, 2.0);
+    const Eigen::MatrixXd b = uniform.matrix(13, dim, 0.0, 2.0);
+    for (const Kernel& kernel : {Kernel{Matern52{.length_scale = 0.3, .signal_variance = 1.7}},
+                                 Kernel{SquaredExponential{.length_scale = 0.5}}}) {
+      const Eigen::MatrixXd best = cross_covariance(kernel, a, b);  // AVX2 where available
+      Eigen::MatrixXd baseline(a.rows(), b.rows());
+      Eigen::MatrixXd scalar(a.rows(), b.rows());
+      detail::CrossCovarianceArgs args{.a = a.data(),
+                                       .num_rows = a.rows(),
+                                       .a_stride = a.outerStride(),
+                                       .dim = dim,
+                                       .b = b.data(),
+                                       .num_columns = b.rows(),
+                                       .b_stride = b.outerStride(),
+                                       .out = baseline.data(),
+                                       .out_stride = baseline.outerStride()};
+      if (std::holds_alternative<Matern52>(kernel)) {
+        args.form = detail::KernelForm::kMatern52;
+        args.scale = 5.0 / (0.3 * 0.3);
+        args.signal_variance = 1.7;
+      } else {
+        args.form = detail::KernelForm::kSquaredExponential;
+        args.scale = 0.5 / (0.5 * 0.5);
+        args.signal_variance = 1.0;
+      }
+      detail::fill_cross_covariance(args, detail::Isa::kBaseline);
+      // one query row at a time: every entry takes the scalar tail
+      for (Eigen::Index i = 0; i < a.rows(); ++i) {
+        detail::CrossCovarianceArgs one = args;
+        one.a = a.data() + i;
+        one.num_rows = 1;
+        one.out = scalar.data() + i;
+        one.out_stride = scalar.outerStride();
+        detail::fill_cross_covariance(one, detail::Isa::kBaseline);
+      }
+      EXPECT_TRUE((best.array() == baseline.array()).all()) << "dim " << dim;
+      EXPECT_TRUE((scalar.array() == baseline.array()).all()) << "dim " << dim;
+      EXPECT_NEAR(baseline(5, 3), covariance(kernel, a.row(5).transpose(), b.row(3).transpose()),
+                  kBatchedTolerance);
+    }
+  }
+  if (!detail::avx2_available()) {
+    GTEST_SKIP() << "no AVX2 on this processor or in this build: only SSE2 and scalar compared";
   }
 }
 

@@ -2,11 +2,15 @@
 
 #include <cassert>
 #include <cmath>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <string>
 
 #include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
 #include "ite/gp/format.hpp"
+#include "ite/gp/simd.hpp"
 
 namespace ite::gp {
 
@@ -145,15 +149,52 @@ void IncrementalCholesky::solve_lower_rows_in_place(Eigen::Ref<Eigen::MatrixXd> 
             "IncrementalCholesky::solve_lower_rows_in_place: right-hand sides "
             "have "
                 + std::to_string(b.cols()) + " columns, expected " + std::to_string(size_));
-  for (int j = 0; j < size_; ++j) {
-    const double* const row_j = packed_.data() + row_offset(j);
-    if (j > 0) {
-      const Eigen::Map<const Eigen::VectorXd> head_j(row_j, j);
-      b.col(j).noalias() -= b.leftCols(j) * head_j;
+  detail::solve_lower_rows({.packed_factor = packed_.data(),
+                            .size = size_,
+                            .b = b.data(),
+                            .num_rows = b.rows(),
+                            .b_stride = b.outerStride()},
+                           detail::Isa::kAvx2);
+}
+
+namespace detail {
+
+void solve_lower_rows(const LowerRowsSolveArgs& args, Isa isa) {
+  std::ptrdiff_t first_row = 0;
+#if defined(ITE_GP_HAVE_AVX2)
+  if (isa == Isa::kAvx2 && avx2_available()) {
+    first_row = solve_lower_rows_avx2(args);
+  }
+#else
+  (void)isa;
+#endif
+  // column by column, each entry accumulated in a register in the documented order; the loop
+  // over rows is innermost-but-one so that the compiler can vectorise it (two rows with SSE2)
+  for (std::ptrdiff_t j = 0; j < args.size; ++j) {
+    const double* const row_j = args.packed_factor + j * (j + 1) / 2;
+    const double inverse_pivot = 1.0 / row_j[j];
+    double* const column_j = args.b + j * args.b_stride;
+    std::ptrdiff_t r = first_row;
+#if defined(__SSE2__)
+    for (; r + 2 <= args.num_rows; r += 2) {
+      __m128d acc = _mm_loadu_pd(column_j + r);
+      for (std::ptrdiff_t i = 0; i < j; ++i) {
+        acc = _mm_sub_pd(
+            acc, _mm_mul_pd(_mm_set1_pd(row_j[i]), _mm_loadu_pd(args.b + i * args.b_stride + r)));
+      }
+      _mm_storeu_pd(column_j + r, _mm_mul_pd(acc, _mm_set1_pd(inverse_pivot)));
     }
-    // one division per column, not per entry (the divider is the bottleneck otherwise)
-    b.col(j) *= 1.0 / row_j[j];
+#endif
+    for (; r < args.num_rows; ++r) {
+      double acc = column_j[r];
+      for (std::ptrdiff_t i = 0; i < j; ++i) {
+        acc -= row_j[i] * args.b[i * args.b_stride + r];
+      }
+      column_j[r] = acc * inverse_pivot;
+    }
   }
 }
+
+}  // namespace detail
 
 }  // namespace ite::gp

@@ -74,7 +74,9 @@ class IncrementalCholesky {
 
   /// Batched forward substitution with one right-hand side per row: B ← B L⁻ᵀ, i.e. every row
   /// bᵢᵀ becomes (L⁻¹ bᵢ)ᵀ. This is the layout of a cross-covariance block with one query point
-  /// per row; the work is done column by column with contiguous, vectorised updates.
+  /// per row; the rows are vectorised (AVX2 when available, else SSE2), each entry computed as
+  /// (b − Σᵢ L(j,i) wᵢ, summed in order) · (1 / L(j,j)) on every path, so the result does not
+  /// depend on the machine.
   /// @param b m × n, overwritten
   /// @throws std::invalid_argument if `b` does not have n columns
   void solve_lower_rows_in_place(Eigen::Ref<Eigen::MatrixXd> b) const;

@@ -87,10 +87,12 @@ void squared_distances(const Eigen::Ref<const Eigen::MatrixXd>& a,
 
 /// Cross-covariance between two point sets, e.g. the 15,625 map entries and the observations.
 /// Squared distances come from coordinate differences (as in `squared_distances`) and are turned
-/// into covariances in the same pass, two rows at a time with SSE2 (scalar code elsewhere), using
-/// an own e^−s that agrees with std::exp to a few ulps; entries whose exponent s (√5 r/ℓ or
-/// r²/(2ℓ²)) exceeds 708 are 0 (the true value is below 1e-300 σ_f²). NaN coordinates give NaN
-/// entries. Does not allocate.
+/// into covariances in the same pass, four rows at a time with AVX2 when the processor has it,
+/// else two at a time with SSE2 (scalar code on other architectures). All paths perform the same
+/// IEEE operations in the same order, so the result does not depend on the machine; e^−s is an own
+/// implementation within 2 ulps of the exact value. Entries whose exponent s (√5 r/ℓ or r²/(2ℓ²))
+/// exceeds 708 are 0 (the true value is below 1e-300 σ_f²); NaN coordinates give NaN entries.
+/// Does not allocate.
 /// @param kernel the covariance function
 /// @param a query points, m × d (one point per row)
 /// @param b reference points, n × d (one point per row)
