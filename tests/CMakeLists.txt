@@ -11,7 +11,7 @@ function(ite_add_test)
   target_include_directories(${T_NAME} PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(${T_NAME} PRIVATE
     ITE_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
-    ITE_CLI_PATH="$<TARGET_FILE:ite>")
+    $<$<TARGET_EXISTS:ite>:ITE_CLI_PATH="$<TARGET_FILE:ite>">)
   gtest_discover_tests(${T_NAME} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
 endfunction()
 

@@ -1,10 +1,12 @@
-add_executable(ite main.cpp eval_command.cpp)
-target_include_directories(ite PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(ite PRIVATE ite::core ite_warnings CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json
-                      Threads::Threads)
-if(ITE_WITH_ODE)
-  target_link_libraries(ite PRIVATE ite::hexapod)
-  target_compile_definitions(ite PRIVATE ITE_WITH_ODE=1)
+if(NOT ITE_WITH_ODE)
+  return()  # the CLI drives the simulated robots
 endif()
+find_package(MPI REQUIRED COMPONENTS CXX)
+find_package(tomlplusplus REQUIRED)
+add_executable(ite main.cpp eval_command.cpp map_command.cpp map_config.cpp distributed.cpp)
+target_include_directories(ite PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(ite PRIVATE ite::core ite::qd ite::io ite::hexapod ite_warnings CLI11::CLI11
+                      fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus MPI::MPI_CXX
+                      Threads::Threads)
 # the CLI lands at build/<preset>/ite
 set_target_properties(ite PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

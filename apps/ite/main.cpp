@@ -5,16 +5,22 @@
 #include <string>
 
 #include "apps/ite/commands.hpp"
+#include "apps/ite/distributed.hpp"
 #include "ite/core/error.hpp"
 #include "ite/core/version.hpp"
 
 int main(int argc, char** argv) {
+  ite::app::Distributed dist(&argc, &argv);
   CLI::App app{"ite: Intelligent Trial and Error (Cully et al., Nature 2015) -- robots that adapt "
                "to damage in a few trials"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string(ite::version()) + " (" +
                                         std::string(ite::git_revision()) + ")");
   ite::app::add_eval_command(app);
+  ite::app::add_map_command(app, dist);
+  const std::string rank =
+      dist.size() > 1 ? fmt::format(" (rank {} of {})", dist.rank(), dist.size()) : "";
+  int code = 0;
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -22,13 +28,21 @@ int main(int argc, char** argv) {
       return app.exit(e);
     }
     fmt::print(stderr, "error: {} (see 'ite --help')\n", e.what());
-    return 2;
+    code = 2;
+  } catch (const ite::app::Interrupted&) {
+    code = 130;
   } catch (const ite::ConfigError& e) {
-    fmt::print(stderr, "error: {}\n", e.what());
-    return 2;
+    fmt::print(stderr, "error{}: {}\n", rank, e.what());
+    code = 2;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "error: {}\n", e.what());
-    return 1;
+    fmt::print(stderr, "error{}: {}\n", rank, e.what());
+    code = 1;
   }
-  return 0;
+  if (code != 0 && code != 130) {
+    dist.abort(code);
+  }
+  if (code == 0 || code == 130) {
+    dist.stop();
+  }
+  return code;
 }

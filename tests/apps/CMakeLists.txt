@@ -1,2 +1,6 @@
-ite_add_test(NAME cli_test SOURCES eval_cli_test.cpp LIBS ite::core nlohmann_json::nlohmann_json LABELS integration)
+ite_add_test(NAME cli_test SOURCES eval_cli_test.cpp LIBS ite::core nlohmann_json::nlohmann_json
+             LABELS integration)
 add_dependencies(cli_test ite)
+ite_add_test(NAME map_cli_test SOURCES map_cli_test.cpp LIBS ite::io nlohmann_json::nlohmann_json
+             LABELS integration)
+add_dependencies(map_cli_test ite)

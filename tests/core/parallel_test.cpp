@@ -50,3 +50,54 @@ TEST(ParallelTest, ZeroRequestedThreadsMeansAllHardwareThreads) {
 
 }  // namespace
 }  // namespace ite
+
+namespace ite {
+namespace {
+
+TEST(WorkerPoolTest, StatesLiveAcrossRunsAndEveryItemRunsOnce) {
+  std::atomic<int> built{0};
+  WorkerPool<int> pool(3, [&] {
+    ++built;
+    return std::make_unique<int>(0);
+  });
+  EXPECT_EQ(pool.num_threads(), 3);
+  for (int round = 0; round < 5; ++round) {
+    std::vector<int> visits(257, 0);
+    pool.run(visits.size(), [&](int& state, std::size_t i) {
+      ++state;
+      ++visits[i];
+    });
+    for (int v : visits) {
+      ASSERT_EQ(v, 1);
+    }
+  }
+  EXPECT_EQ(built.load(), 3) << "states are built once per thread, not per run";
+}
+
+TEST(WorkerPoolTest, CancelStopsHandingOutItemsAndErrorsPropagate) {
+  WorkerPool<int> pool(2, [] { return std::make_unique<int>(0); });
+  std::atomic<bool> cancel{true};
+  std::atomic<int> done{0};
+  pool.run(1000, [&](int&, std::size_t) { ++done; }, &cancel);
+  EXPECT_EQ(done.load(), 0);
+  EXPECT_THROW(pool.run(10, [](int&, std::size_t i) {
+                 if (i == 3) {
+                   throw std::runtime_error("boom");
+                 }
+               }),
+               std::runtime_error);
+  // the pool is still usable
+  std::atomic<int> after{0};
+  pool.run(10, [&](int&, std::size_t) { ++after; });
+  EXPECT_EQ(after.load(), 10);
+}
+
+TEST(WorkerPoolTest, AFailingStateConstructorIsReported) {
+  EXPECT_THROW((WorkerPool<int>(2, []() -> std::unique_ptr<int> {
+                 throw std::runtime_error("no simulator");
+               })),
+               std::runtime_error);
+}
+
+}  // namespace
+}  // namespace ite

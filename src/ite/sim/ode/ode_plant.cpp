@@ -512,7 +512,7 @@ std::unique_ptr<Plant> make_ode_plant(const RobotModel& model, const WorldConfig
 
 std::string engine_version() {
   init_engine();
-  return std::string("ODE 0.16 (") + dGetConfiguration() + ")";
+  return std::string("ODE ") + dODE_VERSION + " (" + dGetConfiguration() + ")";
 }
 
 }  // namespace ite::sim::ode

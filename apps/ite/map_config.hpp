@@ -1,0 +1,47 @@
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "ite/qd/iso_line_emitter.hpp"
+#include "ite/qd/map_elites.hpp"
+#include "ite/qd/polynomial_emitter.hpp"
+#include "ite/qd/sampled_emitter.hpp"
+#include "ite/robots/hexapod/evaluator.hpp"
+
+namespace ite::app {
+
+/// Everything `ite map` runs with; defaults = Cully et al. 2015 (ITE_SPEC.md). A TOML file
+/// (`--config`) overlays the defaults; see configs/map_hexapod.toml for every key.
+struct MapRunConfig {
+  std::string robot{"hexapod"};
+  std::string descriptor{"duty"};
+  std::uint64_t evaluations{0};  ///< total budget (0: must come from --evals)
+  std::uint64_t seed{1};
+  int checkpoint_every{10};  ///< generations between checkpoints
+  qd::MapElitesConfig map_elites{};
+  std::string emitter{"sampled"};  ///< sampled | polynomial | iso_line
+  qd::SampledEmitterConfig sampled{};
+  qd::PolynomialEmitterConfig polynomial{};
+  qd::IsoLineEmitterConfig iso_line{};
+  robots::hexapod::EvalConfig evaluation{};
+  double slope_deg{0.0};
+  std::vector<std::string> damage;
+
+  MapRunConfig();
+
+  /// @throws ite::ConfigError naming the field, its value and the expectation
+  void validate() const;
+
+  /// The resolved configuration as TOML (every key), written to each run directory.
+  [[nodiscard]] std::string to_toml() const;
+};
+
+/// Overlays a TOML file on `config`. Unknown keys and wrong types are errors.
+/// @throws ite::ConfigError naming the file, line, key, value and what was expected;
+///         ite::IoError when the file cannot be read
+void load_map_config(const std::filesystem::path& path, MapRunConfig& config);
+
+}  // namespace ite::app

@@ -1,0 +1,251 @@
+// End-to-end tests of `ite map`: determinism across thread counts and MPI ranks, resume after
+// SIGKILL equal to the uninterrupted run, SIGINT checkpoints, the map tools, bad inputs.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "ite/io/map_io.hpp"
+
+namespace {
+
+using testing::HasSubstr;
+namespace fs = std::filesystem;
+
+struct CliRun {
+  int exit_code{-1};
+  std::string out;
+  std::string err;
+};
+
+CliRun run_cli(const std::string& args, const std::string& prefix = "") {
+  const auto err_path = fs::temp_directory_path() / ("ite_map_test_err_" + std::to_string(getpid()));
+  const std::string cmd =
+      prefix + std::string(ITE_CLI_PATH) + " " + args + " 2>" + err_path.string();
+  CliRun r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf{};
+  std::size_t n = 0;
+  while (pipe != nullptr && (n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) {
+    r.out.append(buf.data(), n);
+  }
+  const int status = pipe != nullptr ? pclose(pipe) : -1;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream e(err_path);
+  std::stringstream ss;
+  ss << e.rdbuf();
+  r.err = ss.str();
+  fs::remove(err_path);
+  return r;
+}
+
+fs::path fresh(const std::string& name) {
+  const auto dir = fs::temp_directory_path() / ("ite_map_test_" + name);
+  fs::remove_all(dir);
+  return dir;
+}
+
+/// a small, fast MAP-Elites run: 1 s trials, batches of 50
+fs::path small_config() {
+  const auto path = fs::temp_directory_path() / "ite_map_test_small.toml";
+  std::ofstream(path) << "[map]\nevaluations = 300\nseed = 11\ncheckpoint_every = 1\n"
+                         "[map_elites]\nnum_random_init = 50\nbatch_size = 50\n"
+                         "[evaluation]\nduration_s = 1.0\n";
+  return path;
+}
+
+std::vector<ite::qd::Elite> elites(const fs::path& dir) { return ite::io::read_map(dir).elites; }
+
+TEST(MapCliTest, TheMapDoesNotDependOnTheThreadCount) {
+  const auto a = fresh("threads1");
+  const auto b = fresh("threads2");
+  const CliRun r1 = run_cli("map --config " + small_config().string() + " --out " + a.string() +
+                            " --threads 1 --quiet");
+  const CliRun r2 = run_cli("map --config " + small_config().string() + " --out " + b.string() +
+                            " --threads 2 --quiet");
+  ASSERT_EQ(r1.exit_code, 0) << r1.err;
+  ASSERT_EQ(r2.exit_code, 0) << r2.err;
+  const auto ea = elites(a);
+  EXPECT_GT(ea.size(), 50u);
+  EXPECT_EQ(ea, elites(b));
+  const auto info = ite::io::read_map(a).info;
+  EXPECT_EQ(info.num_evaluations, 300u);
+  EXPECT_EQ(info.seed, 11u);
+  // one stats row per generation: 50 + 5 x 50
+  std::ifstream stats(a / "stats.csv");
+  std::string line;
+  int rows = -1;
+  while (std::getline(stats, line)) {
+    ++rows;
+  }
+  EXPECT_EQ(rows, 6);
+  EXPECT_TRUE(fs::exists(a / "config.toml"));
+}
+
+TEST(MapCliTest, ResumeAfterSigkillEqualsTheUninterruptedRun) {
+  const auto straight = fresh("straight");
+  ASSERT_EQ(run_cli("map --config " + small_config().string() + " --out " + straight.string() +
+                    " --quiet")
+                .exit_code,
+            0);
+  const auto killed = fresh("killed");
+  const std::string cmd = std::string(ITE_CLI_PATH) + " map --config " +
+                          small_config().string() + " --out " + killed.string() + " --quiet";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", ("exec " + cmd).c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // wait for a checkpoint past the first generation, then kill -9 mid-run
+  bool checkpointed = false;
+  for (int i = 0; i < 600 && !checkpointed; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    try {
+      checkpointed = ite::io::read_map(killed).info.num_evaluations >= 100;
+    } catch (const std::exception&) {
+    }
+  }
+  ASSERT_TRUE(checkpointed);
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the run was killed before it finished";
+  EXPECT_LT(ite::io::read_map(killed).info.num_evaluations, 300u);
+  const CliRun resumed = run_cli("map --resume " + killed.string() + " --quiet");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_EQ(elites(killed), elites(straight));
+  EXPECT_EQ(ite::io::read_map(killed).info.num_evaluations, 300u);
+}
+
+TEST(MapCliTest, SigintWritesACheckpointThatResumesToTheSameMap) {
+  const auto straight = fresh("straight_int");
+  ASSERT_EQ(run_cli("map --config " + small_config().string() + " --out " + straight.string() +
+                    " --quiet --checkpoint-every 100")
+                .exit_code,
+            0);
+  const auto dir = fresh("interrupted");
+  const std::string cmd = std::string(ITE_CLI_PATH) + " map --config " +
+                          small_config().string() + " --out " + dir.string() +
+                          " --quiet --checkpoint-every 100";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", ("exec " + cmd).c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  if (WEXITSTATUS(status) == 0) {
+    GTEST_SUCCEED() << "the run finished before the signal";
+  } else {
+    EXPECT_EQ(WEXITSTATUS(status), 130);
+    const auto info = ite::io::read_map(dir).info;
+    EXPECT_LT(info.num_evaluations, 300u);
+    ASSERT_EQ(run_cli("map --resume " + dir.string() + " --quiet").exit_code, 0);
+  }
+  EXPECT_EQ(elites(dir), elites(straight));
+}
+
+TEST(MapCliTest, MpiRanksGiveTheSameMapAsThreads) {
+  if (system("command -v mpirun > /dev/null 2>&1") != 0) {
+    GTEST_FAIL() << "mpirun is not installed (scripts/install_deps.sh installs openmpi-bin)";
+  }
+  const auto threaded = fresh("mpi_threads");
+  ASSERT_EQ(run_cli("map --config " + small_config().string() + " --out " + threaded.string() +
+                    " --quiet")
+                .exit_code,
+            0);
+  const auto mpi = fresh("mpi_ranks");
+  const CliRun r = run_cli(
+      "map --config " + small_config().string() + " --out " + mpi.string() +
+          " --quiet --threads 1",
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader "
+      "mpirun --oversubscribe -np 3 ");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(elites(mpi), elites(threaded));
+}
+
+TEST(MapCliTest, InfoImportExportRoundTrip) {
+  const auto dir = fresh("tools");
+  ASSERT_EQ(run_cli("map --config " + small_config().string() + " --out " + dir.string() +
+                    " --quiet --evals 100")
+                .exit_code,
+            0);
+  const CliRun info = run_cli("map info " + dir.string() + " --json");
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  const auto j = nlohmann::json::parse(info.out);
+  const auto map = ite::io::read_map(dir);
+  EXPECT_EQ(j["entries"], map.elites.size());
+  EXPECT_EQ(j["cells"], 15625);
+  EXPECT_EQ(j["evaluations"], 100);
+  EXPECT_EQ(j["descriptor"], "duty");
+  EXPECT_NEAR(j["coverage"].get<double>(), static_cast<double>(map.elites.size()) / 15625.0,
+              1e-12);
+  double best = -1e9;
+  for (const auto& e : map.elites) {
+    best = std::max(best, e.fitness);
+  }
+  EXPECT_EQ(j["best"].get<double>(), best);
+
+  const auto text = fs::temp_directory_path() / "ite_map_test_2015.dat";
+  ASSERT_EQ(run_cli("map export --format ite2015 " + dir.string() + " --out " + text.string())
+                .exit_code,
+            0);
+  const auto imported = fresh("imported");
+  const CliRun imp =
+      run_cli("map import --format ite2015 " + text.string() + " --out " + imported.string());
+  ASSERT_EQ(imp.exit_code, 0) << imp.err;
+  const auto back = ite::io::read_map(imported);
+  ASSERT_EQ(back.elites.size(), map.elites.size());
+  for (std::size_t i = 0; i < back.elites.size(); ++i) {
+    EXPECT_EQ(back.elites[i].genome, map.elites[i].genome);
+    EXPECT_EQ(back.elites[i].fitness, map.elites[i].fitness);
+  }
+  const CliRun csv = run_cli("map export --format csv " + dir.string());
+  EXPECT_EQ(std::count(csv.out.begin(), csv.out.end(), '\n'),
+            static_cast<long>(map.elites.size()) + 1);
+}
+
+TEST(MapCliTest, BadInputsGiveClearErrors) {
+  const auto dir = fresh("bad");
+  const CliRun no_budget = run_cli("map --out " + dir.string());
+  EXPECT_EQ(no_budget.exit_code, 2);
+  EXPECT_THAT(no_budget.err, HasSubstr("--evals"));
+  const auto bad_cfg = fs::temp_directory_path() / "ite_map_test_bad.toml";
+  std::ofstream(bad_cfg) << "[map_elites]\nbatch_size = 50\nbatchsize = 3\n";
+  const CliRun unknown = run_cli("map --config " + bad_cfg.string() + " --out " + dir.string() +
+                                 " --evals 10");
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_THAT(unknown.err, HasSubstr(bad_cfg.string() + ":3: unknown key 'map_elites.batchsize'"));
+  std::ofstream(bad_cfg) << "[archive]\nepsilon = -1.0\n";
+  const CliRun negative = run_cli("map --config " + bad_cfg.string() + " --out " + dir.string() +
+                                  " --evals 10");
+  EXPECT_EQ(negative.exit_code, 2);
+  EXPECT_THAT(negative.err, HasSubstr("epsilon"));
+  const CliRun descriptor = run_cli("map --descriptor bogus --out " + dir.string() + " --evals 10");
+  EXPECT_EQ(descriptor.exit_code, 2);
+  EXPECT_THAT(descriptor.err, HasSubstr("descriptor = bogus"));
+  const CliRun missing = run_cli("map info /nonexistent/map");
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_THAT(missing.err, HasSubstr("/nonexistent/map"));
+  const CliRun resume_seed = run_cli("map --resume " + dir.string() + " --seed 3");
+  EXPECT_EQ(resume_seed.exit_code, 2);
+  EXPECT_THAT(resume_seed.err, HasSubstr("only --evals and --threads"));
+}
+
+}  // namespace
