@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <ranges>
 #include <stdexcept>
 
 #include <Eigen/Cholesky>
@@ -226,8 +227,8 @@ TEST(GaussianProcessTest, RebuildingFromSamplesInAnotherOrderGivesTheSamePredict
 
   // the serialisable state is the sample list; re-add it in reverse order
   GaussianProcess rebuilt(original.config(), original.input_dim());
-  for (auto it = samples.rbegin(); it != samples.rend(); ++it) {
-    rebuilt.add_sample(it->x, it->y, it->prior);
+  for (const Sample& sample : std::views::reverse(samples)) {
+    rebuilt.add_sample(sample.x, sample.y, sample.prior);
   }
   ASSERT_EQ(rebuilt.num_samples(), 15);
   EXPECT_EQ(rebuilt.samples().front().x, samples.back().x);

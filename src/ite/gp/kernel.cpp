@@ -156,7 +156,7 @@ void fill_baseline(const CrossCovarianceArgs& args, std::ptrdiff_t first_row) {
 CrossCovarianceArgs args_of(const Kernel& kernel,
                             const Eigen::Ref<const Eigen::MatrixXd>& a,
                             const Eigen::Ref<const Eigen::MatrixXd>& b,
-                            Eigen::Ref<Eigen::MatrixXd> out) {
+                            Eigen::Ref<Eigen::MatrixXd>& out) {
   CrossCovarianceArgs args{.a = a.data(),
                            .num_rows = a.rows(),
                            .a_stride = a.outerStride(),
@@ -289,7 +289,7 @@ namespace detail {
 
 bool avx2_available() {
 #if defined(ITE_GP_HAVE_AVX2)
-  static const bool available = __builtin_cpu_supports("avx2") != 0;
+  static const bool available = __builtin_cpu_supports("avx2");
   return available;
 #else
   return false;
