@@ -11,8 +11,8 @@ namespace ite::gp {
 /// Appending row n costs O(n²): one forward substitution L l = a and the new pivot
 /// √(a_nn − ‖l‖²). Every pivot is checked; a failed append throws and leaves the factor unchanged.
 ///
-/// L is stored packed by rows (row i holds L(i, 0..i)) in a vector that grows geometrically, so an
-/// append never copies the whole factor unless the reserved capacity is exceeded.
+/// L is stored packed by rows (row i holds L(i, 0..i)) in a std::vector: an append copies the
+/// factor only when the reserved capacity is exceeded, and the capacity then grows geometrically.
 class IncrementalCholesky {
  public:
   /// A new pivot² (a_nn − ‖l‖²) must exceed this fraction of the new diagonal entry a_nn: below
@@ -23,6 +23,7 @@ class IncrementalCholesky {
   IncrementalCholesky() = default;
 
   /// @param capacity number of rows to reserve storage for (e.g. the maximum number of trials)
+  /// @throws std::invalid_argument if `capacity` < 0
   explicit IncrementalCholesky(int capacity);
 
   /// Reserves storage for `capacity` rows; never shrinks.
