@@ -78,6 +78,11 @@ void BM_EvaluationRandom(benchmark::State& state) {
 BENCHMARK(BM_EvaluationRandom)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_EvaluationRandom)->Unit(benchmark::kMillisecond)->UseRealTime()->Threads(2);
 
+void BM_EvaluationReferenceThreads(benchmark::State& state) {
+  BM_EvaluationReference(state);
+}
+BENCHMARK(BM_EvaluationReferenceThreads)->Unit(benchmark::kMillisecond)->UseRealTime()->Threads(2);
+
 void BM_PhysicsOnlyReferenceSteps(benchmark::State& state) {
   // as many steps as a reference-gait trial takes, with its first targets held: the physics
   // (collision + dWorldStep) without controller, sensing, death checks or settling logic
@@ -101,6 +106,21 @@ void BM_PhysicsOnlyReferenceSteps(benchmark::State& state) {
   state.counters["steps"] = steps;
 }
 BENCHMARK(BM_PhysicsOnlyReferenceSteps)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+/// control for the scaling figures: pure arithmetic, nothing shared. If two of these do not run
+/// twice as fast as one, the machine (not ite) limits the 2-thread scaling.
+void BM_CpuSpinControl(benchmark::State& state) {
+  for (auto _ : state) {
+    double x = 0.0;
+    for (int i = 0; i < 20000000; ++i) {
+      x += static_cast<double>(i) * 1e-9;
+      benchmark::DoNotOptimize(x);
+    }
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_CpuSpinControl)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_CpuSpinControl)->Unit(benchmark::kMillisecond)->UseRealTime()->Threads(2);
 
 }  // namespace
 

@@ -12,7 +12,8 @@ function(ite_add_test)
   target_compile_definitions(${T_NAME} PRIVATE
     ITE_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
     $<$<TARGET_EXISTS:ite>:ITE_CLI_PATH="$<TARGET_FILE:ite>">)
-  gtest_discover_tests(${T_NAME} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${T_NAME} TEST_PREFIX "${T_NAME}." PROPERTIES LABELS "${T_LABELS}"
+                       DISCOVERY_TIMEOUT 60)
 endfunction()
 
 add_subdirectory(core)
