@@ -44,6 +44,10 @@ execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_SOU
 if(NOT ITE_GIT_REVISION)
   set(ITE_GIT_REVISION "unknown")
 endif()
+# re-read the revision after every commit or checkout (maps record it)
+if(EXISTS ${CMAKE_SOURCE_DIR}/.git/logs/HEAD)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/.git/logs/HEAD)
+endif()
 
 add_subdirectory(src/ite)
 add_subdirectory(apps/ite)
