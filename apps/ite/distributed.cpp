@@ -74,8 +74,8 @@ void Distributed::evaluate_share(const std::vector<std::vector<double>>& genomes
 }
 
 bool Distributed::evaluate(const std::vector<std::vector<double>>& genomes,
-                           std::vector<qd::Evaluation>& out, const LocalEvaluate& local,
-                           const std::atomic<bool>& stop) {
+                           std::size_t descriptor_dim, std::vector<qd::Evaluation>& out,
+                           const LocalEvaluate& local, const std::atomic<bool>& stop) {
   out.assign(genomes.size(), qd::Evaluation{});
   if (!mpi_ || size_ == 1) {
     std::vector<std::size_t> all(genomes.size());
@@ -94,7 +94,6 @@ bool Distributed::evaluate(const std::vector<std::vector<double>>& genomes,
     return true;
   }
   // header: number of genomes, genome size, descriptor size
-  const std::size_t descriptor_dim = 6;
   std::uint64_t header[3] = {genomes.size(), genomes.empty() ? 0 : genomes[0].size(),
                              descriptor_dim};
   MPI_Bcast(header, 3, MPI_UINT64_T, 0, MPI_COMM_WORLD);

@@ -44,8 +44,10 @@ class Distributed {
   /// Rank 0: evaluates a batch; rank r evaluates the genomes i with i mod size == r, so the
   /// results do not depend on the number of ranks.
   /// @returns false when some rank stopped early (the batch must be discarded)
-  bool evaluate(const std::vector<std::vector<double>>& genomes, std::vector<qd::Evaluation>& out,
-                const LocalEvaluate& local, const std::atomic<bool>& stop);
+  /// @param descriptor_dim size of every evaluation's descriptor
+  bool evaluate(const std::vector<std::vector<double>>& genomes, std::size_t descriptor_dim,
+                std::vector<qd::Evaluation>& out, const LocalEvaluate& local,
+                const std::atomic<bool>& stop);
 
   /// Ranks other than 0: evaluate batches until rank 0 calls `stop()`.
   void serve(const LocalEvaluate& local, const std::atomic<bool>& stop);

@@ -214,7 +214,9 @@ void run_map(const MapOptions& opt, Distributed& dist) {
     return;
   }
 
-  qd::MapElites me(config.map_elites, qd::Grid::hexapod_duty(), make_emitter(config));
+  const qd::Grid grid = qd::Grid::hexapod_duty();
+  const std::size_t descriptor_dim = grid.num_dims();
+  qd::MapElites me(config.map_elites, grid, make_emitter(config));
   std::vector<std::string> rows;
   double elapsed_offset = 0.0;
   if (checkpoint) {
@@ -268,8 +270,8 @@ void run_map(const MapOptions& opt, Distributed& dist) {
     const std::string rng_before = me.rng().state();
     const qd::Batch batch = me.ask(config.evaluations - me.num_evaluations());
     evaluations.assign(batch.size(), qd::Evaluation{});
-    const bool complete = dist.evaluate(batch.genomes, evaluations, evaluate_local,
-                                        g_stop_requested);
+    const bool complete = dist.evaluate(batch.genomes, descriptor_dim, evaluations,
+                                        evaluate_local, g_stop_requested);
     if (!complete || g_stop_requested.load()) {
       qd::MapElitesState state;
       state.rng_state = rng_before;
