@@ -3,5 +3,5 @@ ite_add_test(NAME hexapod_unit_test
           hexapod/params_io_test.cpp
   LIBS ite::hexapod LABELS unit)
 ite_add_test(NAME hexapod_sim_test
-  SOURCES hexapod/evaluator_test.cpp hexapod/calibration_test.cpp
+  SOURCES hexapod/evaluator_test.cpp hexapod/calibration_test.cpp hexapod/descriptor_test.cpp
   LIBS ite::hexapod Threads::Threads LABELS integration)

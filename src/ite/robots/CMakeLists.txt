@@ -1,5 +1,6 @@
 add_library(ite_hexapod
   hexapod/controller.cpp
+  hexapod/descriptor.cpp
   hexapod/damage.cpp
   hexapod/model.cpp
   hexapod/evaluator.cpp
