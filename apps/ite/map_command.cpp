@@ -27,6 +27,7 @@
 #include "ite/io/map_io.hpp"
 #include "ite/io/map_text.hpp"
 #include "ite/robots/hexapod/damage.hpp"
+#include "ite/robots/hexapod/descriptor.hpp"
 #include "ite/robots/hexapod/evaluator.hpp"
 #include "ite/robots/hexapod/model.hpp"
 #include "ite/sim/ode/ode_plant.hpp"
@@ -36,6 +37,15 @@ namespace ite::app {
 namespace {
 
 namespace hx = ite::robots::hexapod;
+
+/// one worker thread's simulator and its telemetry buffer
+struct Worker {
+  Worker(const sim::RobotModel& model, const sim::WorldConfig& world, const hx::EvalConfig& c)
+      : evaluator(model, world, c) {}
+
+  hx::HexapodEvaluator evaluator;
+  hx::Telemetry telemetry;
+};
 
 // set by SIGINT/SIGTERM: the run checkpoints and stops
 std::atomic<bool> g_stop_requested{false};
@@ -194,8 +204,10 @@ void run_map(const MapOptions& opt, Distributed& dist) {
   const hx::Damage damage = hx::parse_damages(config.damage);
   const sim::RobotModel model = hx::build_model(hx::HexapodParams{}, damage);
   const sim::WorldConfig world = world_of(config);
-  WorkerPool<hx::HexapodEvaluator> pool(opt.threads, [&] {
-    return std::make_unique<hx::HexapodEvaluator>(model, world, config.evaluation);
+  const hx::DescriptorSpec spec = hx::descriptor_spec(config.descriptor);
+  const bool telemetry = hx::needs_telemetry(config.descriptor);
+  WorkerPool<Worker> pool(opt.threads, [&] {
+    return std::make_unique<Worker>(model, world, config.evaluation);
   });
 
   // evaluation of one genome, used by every rank
@@ -204,8 +216,21 @@ void run_map(const MapOptions& opt, Distributed& dist) {
                                   std::vector<qd::Evaluation>& out) {
     pool.run(
         indices.size(),
-        [&](hx::HexapodEvaluator& e, std::size_t k) {
-          out[k] = e.evaluate(genomes[indices[k]]);
+        [&](Worker& w, std::size_t k) {
+          const std::vector<double>& genome = genomes[indices[k]];
+          if (!telemetry) {
+            out[k] = w.evaluator.evaluate(genome);
+            return;
+          }
+          const hx::TrialResult r = w.evaluator.run(genome, &w.telemetry);
+          qd::Evaluation e;
+          e.fitness = r.fitness_m;
+          e.valid = r.alive();
+          e.reason = r.reason;
+          e.descriptor = r.alive() ? hx::compute_descriptor(config.descriptor, w.telemetry, r,
+                                                            config.evaluation)
+                                   : std::vector<double>(static_cast<std::size_t>(spec.dims), 0.0);
+          out[k] = std::move(e);
         },
         &g_stop_requested);
   };
@@ -214,7 +239,7 @@ void run_map(const MapOptions& opt, Distributed& dist) {
     return;
   }
 
-  const qd::Grid grid = qd::Grid::hexapod_duty();
+  const qd::Grid grid(spec.grid);
   const std::size_t descriptor_dim = grid.num_dims();
   qd::MapElites me(config.map_elites, grid, make_emitter(config));
   std::vector<std::string> rows;
@@ -237,7 +262,7 @@ void run_map(const MapOptions& opt, Distributed& dist) {
     io::MapInfo info = base_info;
     info.num_evaluations = state.num_evaluations;
     info.num_generations = state.num_generations;
-    qd::Archive archive(qd::Grid::hexapod_duty(), config.map_elites.archive);
+    qd::Archive archive(grid, config.map_elites.archive);
     for (const qd::Elite& e : state.elites) {
       archive.restore(e);
     }

@@ -8,6 +8,7 @@
 
 #include "ite/core/error.hpp"
 #include "ite/robots/hexapod/damage.hpp"
+#include "ite/robots/hexapod/descriptor.hpp"
 
 namespace ite::app {
 
@@ -26,9 +27,10 @@ void MapRunConfig::validate() const {
   if (robot != "hexapod") {
     fail("robot", robot, "'hexapod'");
   }
-  if (descriptor != "duty") {
-    fail("descriptor", descriptor, "'duty' (the other descriptors of Extended Data Fig. 4 are "
-                                   "not implemented yet)");
+  try {
+    (void)hx::descriptor_spec(descriptor);
+  } catch (const ConfigError& e) {
+    fail("descriptor", descriptor, std::string("a known descriptor: ") + e.what());
   }
   if (checkpoint_every < 1) {
     fail("checkpoint_every", std::to_string(checkpoint_every), "an integer >= 1 (generations)");

@@ -221,6 +221,28 @@ TEST(MapCliTest, InfoImportExportRoundTrip) {
             static_cast<long>(map.elites.size()) + 1);
 }
 
+TEST(MapCliTest, AlternativeDescriptorsBuildTheirOwnMaps) {
+  const auto dir = fresh("energy");
+  const CliRun r = run_cli("map --config " + small_config().string() + " --out " + dir.string() +
+                           " --quiet --evals 100 --descriptor energy_relative");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto map = ite::io::read_map(dir);
+  EXPECT_EQ(map.info.descriptor, "energy_relative");
+  ASSERT_FALSE(map.elites.empty());
+  bool some_differ_from_duty = false;
+  for (const auto& e : map.elites) {
+    ASSERT_EQ(e.descriptor.size(), 6u);
+    for (double d : e.descriptor) {
+      EXPECT_GE(d, 0.0);
+      EXPECT_LE(d, 1.0);
+    }
+    // energy relative to the busiest leg: one leg is at 1
+    some_differ_from_duty = some_differ_from_duty || *std::max_element(e.descriptor.begin(),
+                                                                       e.descriptor.end()) == 1.0;
+  }
+  EXPECT_TRUE(some_differ_from_duty);
+}
+
 TEST(MapCliTest, BadInputsGiveClearErrors) {
   const auto dir = fresh("bad");
   const CliRun no_budget = run_cli("map --out " + dir.string());
