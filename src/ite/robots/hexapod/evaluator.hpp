@@ -59,7 +59,11 @@ struct Telemetry {
   std::vector<Eigen::Quaterniond> base_orientation;
   std::vector<Eigen::Vector3d> base_linear_velocity_m_s;
   std::vector<Eigen::Vector3d> base_angular_velocity_rad_s;
-  /// per sample, kNumJoints values (channel order; 0 for joints of missing legs)
+  /// per sample, kNumJoints values (channel order; 0 for joints of missing legs). These are the
+  /// angles the servos read before the step, i.e. ODE's motor angles from the step before: with
+  /// X_k the state after step k, `joint_angle_rad[k]` describes X_{k-2}, `foot_contact[k]`
+  /// X_{k-1} (contacts found by the collision pass before step k), and the body fields X_k.
+  /// descriptor.cpp pairs them accordingly (tested).
   std::vector<std::array<double, kNumJoints>> joint_angle_rad;
   std::vector<std::array<double, kNumJoints>> joint_velocity_rad_s;
   std::vector<std::array<double, kNumJoints>> joint_torque_nm;
