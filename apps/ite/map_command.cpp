@@ -239,9 +239,21 @@ void run_map(const MapOptions& opt, Distributed& dist) {
     return;
   }
 
-  const qd::Grid grid(spec.grid);
-  const std::size_t descriptor_dim = grid.num_dims();
-  qd::MapElites me(config.map_elites, grid, make_emitter(config));
+  // the cells: the descriptor's grid, or a CVT over the same box (saved with the map)
+  qd::CellSpace cells = qd::Grid(spec.grid);
+  if (checkpoint) {
+    cells = checkpoint->cells;
+  } else if (config.cells == "cvt") {
+    qd::CvtConfig cvt;
+    cvt.num_centroids = config.cvt_cells;
+    cvt.num_samples = config.cvt_samples;
+    cvt.lower = spec.grid.lower;
+    cvt.upper = spec.grid.upper;
+    cvt.seed = config.seed;
+    cells = qd::Cvt::build(cvt, pool.num_threads());
+  }
+  const std::size_t descriptor_dim = spec.grid.lower.size();
+  qd::MapElites me(config.map_elites, cells, make_emitter(config));
   std::vector<std::string> rows;
   double elapsed_offset = 0.0;
   if (checkpoint) {
@@ -262,7 +274,7 @@ void run_map(const MapOptions& opt, Distributed& dist) {
     io::MapInfo info = base_info;
     info.num_evaluations = state.num_evaluations;
     info.num_generations = state.num_generations;
-    qd::Archive archive(grid, config.map_elites.archive);
+    qd::Archive archive(cells, config.map_elites.archive);
     for (const qd::Elite& e : state.elites) {
       archive.restore(e);
     }

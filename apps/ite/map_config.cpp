@@ -35,6 +35,13 @@ void MapRunConfig::validate() const {
   if (checkpoint_every < 1) {
     fail("checkpoint_every", std::to_string(checkpoint_every), "an integer >= 1 (generations)");
   }
+  if (cells != "grid" && cells != "cvt") {
+    fail("map.cells", cells, "'grid' or 'cvt'");
+  }
+  if (cells == "cvt" && (cvt_cells < 1 || cvt_samples < cvt_cells)) {
+    fail("map.cvt_samples", std::to_string(cvt_samples),
+         fmt::format("at least map.cvt_cells = {} (and cvt_cells >= 1)", cvt_cells));
+  }
   if (emitter != "sampled" && emitter != "polynomial" && emitter != "iso_line") {
     fail("emitter.type", emitter, "'sampled', 'polynomial' or 'iso_line'");
   }
@@ -55,7 +62,10 @@ std::string MapRunConfig::to_toml() const {
                               {"descriptor", descriptor},
                               {"evaluations", static_cast<std::int64_t>(evaluations)},
                               {"seed", static_cast<std::int64_t>(seed)},
-                              {"checkpoint_every", checkpoint_every}});
+                              {"checkpoint_every", checkpoint_every},
+                              {"cells", cells},
+                              {"cvt_cells", cvt_cells},
+                              {"cvt_samples", cvt_samples}});
   t.insert("map_elites",
            toml::table{{"num_random_init", static_cast<std::int64_t>(map_elites.num_random_init)},
                        {"batch_size", static_cast<std::int64_t>(map_elites.batch_size)}});
@@ -199,7 +209,8 @@ void load_map_config(const std::filesystem::path& path, MapRunConfig& c) {
                                     where, v.source().begin.line, key));
     }
   }
-  l.allow("map", {"robot", "descriptor", "evaluations", "seed", "checkpoint_every"});
+  l.allow("map", {"robot", "descriptor", "evaluations", "seed", "checkpoint_every", "cells",
+                  "cvt_cells", "cvt_samples"});
   l.allow("map_elites", {"num_random_init", "batch_size"});
   l.allow("archive", {"insertion_rule", "epsilon", "qd_score_offset"});
   l.allow("emitter", {"type", "num_values", "mutation_rate", "eta", "polynomial_mutation_rate",
@@ -210,6 +221,9 @@ void load_map_config(const std::filesystem::path& path, MapRunConfig& c) {
   l.get("map", "evaluations", c.evaluations);
   l.get("map", "seed", c.seed);
   l.get("map", "checkpoint_every", c.checkpoint_every);
+  l.get("map", "cells", c.cells);
+  l.get("map", "cvt_cells", c.cvt_cells);
+  l.get("map", "cvt_samples", c.cvt_samples);
   l.get("map_elites", "num_random_init", c.map_elites.num_random_init);
   l.get("map_elites", "batch_size", c.map_elites.batch_size);
   std::string rule;

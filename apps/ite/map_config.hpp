@@ -21,6 +21,11 @@ struct MapRunConfig {
   std::uint64_t evaluations{0};  ///< total budget (0: must come from --evals)
   std::uint64_t seed{1};
   int checkpoint_every{10};  ///< generations between checkpoints
+  /// "grid": the descriptor's regular grid (the paper); "cvt": a centroidal Voronoi
+  /// tessellation of the same box with `cvt_cells` cells (for many-dimensional descriptors)
+  std::string cells{"grid"};
+  int cvt_cells{10000};
+  int cvt_samples{100000};
   qd::MapElitesConfig map_elites{};
   std::string emitter{"sampled"};  ///< sampled | polynomial | iso_line
   qd::SampledEmitterConfig sampled{};

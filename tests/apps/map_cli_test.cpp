@@ -243,6 +243,28 @@ TEST(MapCliTest, AlternativeDescriptorsBuildTheirOwnMaps) {
   EXPECT_TRUE(some_differ_from_duty);
 }
 
+TEST(MapCliTest, ACvtMapSavesItsCentroidsAndResumes) {
+  const auto cfg = fs::temp_directory_path() / "ite_map_test_cvt.toml";
+  std::ofstream(cfg) << "[map]\nseed = 2\ncells = \"cvt\"\ncvt_cells = 300\ncvt_samples = 3000\n"
+                        "checkpoint_every = 1\n[map_elites]\nnum_random_init = 50\n"
+                        "batch_size = 50\n[evaluation]\nduration_s = 1.0\n";
+  const auto dir = fresh("cvt");
+  ASSERT_EQ(run_cli("map --config " + cfg.string() + " --out " + dir.string() +
+                    " --quiet --evals 100")
+                .exit_code,
+            0);
+  const auto half = ite::io::read_map(dir);
+  ASSERT_TRUE(std::holds_alternative<ite::qd::Cvt>(half.cells));
+  EXPECT_EQ(std::get<ite::qd::Cvt>(half.cells).num_cells(), 300);
+  ASSERT_EQ(run_cli("map --resume " + dir.string() + " --quiet --evals 200").exit_code, 0);
+  const auto straight = fresh("cvt_straight");
+  ASSERT_EQ(run_cli("map --config " + cfg.string() + " --out " + straight.string() +
+                    " --quiet --evals 200")
+                .exit_code,
+            0);
+  EXPECT_EQ(elites(dir), elites(straight));
+}
+
 TEST(MapCliTest, BadInputsGiveClearErrors) {
   const auto dir = fresh("bad");
   const CliRun no_budget = run_cli("map --out " + dir.string());
