@@ -18,7 +18,7 @@ endfunction()
 
 add_subdirectory(core)
 add_subdirectory(io)
-foreach(module qd gp)
+foreach(module qd gp adapt)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt AND NOT ${module} IN_LIST ITE_EXCLUDE)
     add_subdirectory(${module})
   endif()
