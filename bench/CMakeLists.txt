@@ -9,7 +9,7 @@ if(ITE_WITH_ODE)
   ite_add_bench(hexapod_bench ite::hexapod)
 endif()
 # module benchmarks declare themselves in bench/<module>.cmake
-foreach(module qd gp)
+foreach(module qd gp adapt)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}.cmake AND NOT ${module} IN_LIST ITE_EXCLUDE)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${module}.cmake)
   endif()
