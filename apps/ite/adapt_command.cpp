@@ -1,0 +1,362 @@
+// `ite adapt`: step 2 of IT&E -- M-BOA (or one of the paper's baselines) finds a compensating
+// behaviour for a damaged robot in a few trials, guided by the behaviour-performance map.
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+#include <fmt/core.h>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "apps/ite/commands.hpp"
+#include "ite/adapt/bo_no_prior.hpp"
+#include "ite/adapt/bo_params.hpp"
+#include "ite/adapt/mboa.hpp"
+#include "ite/adapt/policy_gradient.hpp"
+#include "ite/adapt/random_search.hpp"
+#include "ite/adapt/repertoire.hpp"
+#include "ite/core/atomic_file.hpp"
+#include "ite/core/error.hpp"
+#include "ite/core/rng.hpp"
+#include "ite/io/map_io.hpp"
+#include "ite/robots/hexapod/damage.hpp"
+#include "ite/robots/hexapod/evaluator.hpp"
+#include "ite/robots/hexapod/model.hpp"
+
+namespace ite::app {
+
+namespace {
+
+namespace hx = ite::robots::hexapod;
+
+struct AdaptOptions {
+  std::string map;
+  std::vector<std::string> damages;
+  double slope_deg{0.0};
+  std::uint64_t seed{1};
+  std::string noise{"paper"};
+  std::string method{"ite"};
+  int trials{0};
+  bool json{false};
+  bool quiet{false};
+  std::string trace;
+  bool external{false};
+  std::string log{"ite_adapt_session.json"};
+  std::string resume;
+};
+
+/// the shipped map: $ITE_DATA_DIR/maps/hexapod_duty, else the source tree's data/
+std::string default_map() {
+  if (const char* dir = std::getenv("ITE_DATA_DIR")) {
+    return std::string(dir) + "/maps/hexapod_duty";
+  }
+  return std::string(ITE_SOURCE_DATA_DIR) + "/maps/hexapod_duty";
+}
+
+/// The 2015 simulated-adaptation experiments' measurement noise: each observation multiplied by
+/// a N(0.95, 0.1^2) factor; values outside [0, 2.5] m become 0.
+double paper_noise(double value, Rng& rng) {
+  const double noisy = value * (0.95 + 0.1 * rng.normal());
+  return (noisy < 0.0 || noisy > 2.5) ? 0.0 : noisy;
+}
+
+std::unique_ptr<adapt::Adapter> make_adapter(const AdaptOptions& opt, const adapt::Repertoire& rep,
+                                             int trials) {
+  const Rng rng = Rng::derive(opt.seed, 1);
+  if (opt.method == "ite") {
+    adapt::MboaConfig c;
+    c.max_trials = trials;
+    return std::make_unique<adapt::Mboa>(rep, c);
+  }
+  if (opt.method == "random") {
+    adapt::RandomSearchConfig c;
+    c.max_trials = trials;
+    return std::make_unique<adapt::RandomSearch>(rep, c, rng);
+  }
+  if (opt.method == "bo-noprior") {
+    adapt::MboaConfig c;
+    c.max_trials = trials;
+    return std::make_unique<adapt::BoNoPrior>(rep, c, rng);
+  }
+  if (opt.method == "bo-params") {
+    adapt::BoParamsConfig c;
+    c.max_trials = trials;
+    return std::make_unique<adapt::BoParams>(c, rng);
+  }
+  if (opt.method == "policy-gradient") {
+    adapt::PolicyGradientConfig c;
+    c.max_trials = trials;
+    const auto ref = hx::reference_gait();
+    return std::make_unique<adapt::PolicyGradient>(c, std::vector<double>(ref.begin(), ref.end()),
+                                                   rng);
+  }
+  throw ConfigError(fmt::format("--method '{}': expected ite, random, bo-noprior, bo-params or "
+                                "policy-gradient",
+                                opt.method));
+}
+
+std::string fmt_num(double x) { return std::isfinite(x) ? fmt::format("{:.3f}", x) : "-"; }
+
+nlohmann::json parse_reply(const std::string& line, int trial, const std::string& log) {
+  const std::string where = fmt::format(
+      "robot reply to trial {} ('{}')", trial, line.size() > 80 ? line.substr(0, 80) + "..." : line);
+  const std::string saved = fmt::format("; the session is saved in {}: continue with --resume {}",
+                                        log, log);
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(line);
+  } catch (const nlohmann::json::exception&) {
+    throw IoError(fmt::format("{}: not JSON, expected {{\"trial\": {}, \"performance\": x}}{}",
+                              where, trial, saved));
+  }
+  if (!j.is_object() || !j.contains("trial") || !j["trial"].is_number_integer()) {
+    throw IoError(fmt::format("{}: missing integer field 'trial'{}", where, saved));
+  }
+  if (j["trial"].get<long>() != trial) {
+    throw IoError(fmt::format("{}: answers trial {}, expected trial {}{}", where,
+                              j["trial"].get<long>(), trial, saved));
+  }
+  const bool retry = j.contains("retry") && j["retry"].is_boolean() && j["retry"].get<bool>();
+  if (!retry) {
+    if (!j.contains("performance") || !j["performance"].is_number()
+        || !std::isfinite(j["performance"].get<double>())) {
+      throw IoError(fmt::format("{}: expected a finite number in 'performance' (or \"retry\": "
+                                "true){}",
+                                where, saved));
+    }
+  }
+  return j;
+}
+
+/// A physical robot: proposals go to the robot's driver as JSON lines on stdout, its measurements
+/// come back on stdin (docs/robot_protocol.md). The session is saved after every trial.
+void run_external(const AdaptOptions& opt, const adapt::Repertoire& repertoire, int trials,
+                  const std::string& map_path) {
+  if (opt.method != "ite") {
+    throw ConfigError(fmt::format("--external runs M-BOA (--method ite), not '{}'", opt.method));
+  }
+  adapt::MboaConfig config;
+  config.max_trials = trials;
+  const std::string log = opt.resume.empty() ? opt.log : opt.resume;
+  std::optional<adapt::Mboa> mboa;
+  if (!opt.resume.empty()) {
+    mboa.emplace(adapt::Mboa::restore(repertoire, adapt::load_state(opt.resume)));
+  } else {
+    mboa.emplace(repertoire, config);
+  }
+  if (!opt.quiet) {
+    fmt::print(stderr, "ite adapt --external: M-BOA on map {} ({} entries), up to {} trials, "
+               "session log {}{}\n",
+               map_path, repertoire.num_entries(), trials, log,
+               opt.resume.empty() ? "" : fmt::format(" (resumed after {} trials)",
+                                                     mboa->num_trials()));
+  }
+  std::string line;
+  while (!mboa->should_stop()) {
+    const adapt::Proposal p = mboa->propose();
+    const int trial = mboa->num_trials() + 1;
+    nlohmann::ordered_json request;
+    request["trial"] = trial;
+    request["params"] = p.genome;
+    request["descriptor"] = p.descriptor;
+    request["predicted"] = p.mean;
+    request["stddev"] = p.stddev;
+    request["cell"] = p.cell_index;
+    double value = 0.0;
+    while (true) {
+      fmt::print("{}\n", request.dump());
+      std::fflush(stdout);
+      if (!std::getline(std::cin, line)) {
+        throw IoError(fmt::format("the robot driver closed the connection before answering "
+                                  "trial {}; the session is saved in {}: continue with --resume "
+                                  "{}",
+                                  trial, log, log));
+      }
+      const nlohmann::json reply = parse_reply(line, trial, log);
+      if (reply.contains("performance")) {
+        value = reply["performance"].get<double>();
+        break;
+      }
+      if (!opt.quiet) {
+        fmt::print(stderr, "trial {}: the robot asks to retry\n", trial);
+      }
+    }
+    mboa->observe(value);
+    adapt::save_state(log, mboa->state());
+    const adapt::Trial& t = mboa->result().trace.back();
+    if (!opt.quiet) {
+      fmt::print(stderr, "trial {:>3}: cell {:>6}, predicted {:.3f} +- {:.3f}, observed {:.3f}, "
+                 "best {:.3f}, stop test {:.3f} {} {:.3f}\n",
+                 trial, p.cell_index, p.mean, p.stddev, value, t.best_observed, t.best_observed,
+                 t.stop_met ? ">=" : "<", t.stop_threshold);
+    }
+  }
+  const adapt::AdaptationResult& result = mboa->result();
+  const adapt::Trial& best = result.best();
+  nlohmann::ordered_json done;
+  done["done"] = true;
+  done["trials"] = mboa->num_trials();
+  done["stopped"] = result.stop_reason == adapt::StopReason::kCriterionMet;
+  done["best_trial"] = result.best_trial_index + 1;
+  done["best_performance"] = best.observed;
+  done["best_params"] = best.proposal.genome;
+  done["best_descriptor"] = best.proposal.descriptor;
+  fmt::print("{}\n", done.dump());
+  std::fflush(stdout);
+}
+
+void run_adapt(const AdaptOptions& opt) {
+  if (opt.noise != "paper" && opt.noise != "none") {
+    throw ConfigError(fmt::format("--noise '{}': expected 'paper' or 'none'", opt.noise));
+  }
+  if (!std::isfinite(opt.slope_deg) || opt.slope_deg < -20.0 || opt.slope_deg > 20.0) {
+    throw ConfigError(fmt::format("--slope {}: expected degrees in [-20, 20]", opt.slope_deg));
+  }
+  if (opt.trials < 0 || opt.trials > 100000) {
+    throw ConfigError(fmt::format("--trials {}: expected a number of trials in 1..100000",
+                                  opt.trials));
+  }
+  const int trials = opt.trials > 0 ? opt.trials : 20;
+  const std::string map_path = opt.map.empty() ? default_map() : opt.map;
+  const io::MapFile map = io::read_map(map_path);
+  if (map.info.robot != "hexapod" || map.genome_dim != hx::kNumParams) {
+    throw ConfigError(fmt::format("--map {}: a {} map with {} parameters; ite adapt drives the "
+                                  "hexapod (36 parameters)",
+                                  map_path, map.info.robot, map.genome_dim));
+  }
+  if (map.elites.empty()) {
+    throw ConfigError(fmt::format("--map {}: the map has no entries", map_path));
+  }
+  const adapt::Repertoire repertoire = adapt::Repertoire::from_elites(map.elites);
+  if (opt.external || !opt.resume.empty()) {
+    run_external(opt, repertoire, trials, map_path);
+    return;
+  }
+  std::unique_ptr<adapt::Adapter> adapter = make_adapter(opt, repertoire, trials);
+
+  // the damaged robot, simulated as in the 2015 adaptation experiments
+  const hx::Damage damage = hx::parse_damages(opt.damages);
+  const sim::RobotModel model = hx::build_model(hx::HexapodParams{}, damage);
+  sim::WorldConfig world;
+  world.slope_rad = opt.slope_deg * std::numbers::pi / 180.0;
+  hx::EvalConfig config;
+  config.variant = hx::EvalConfig::Variant::kAdaptation;
+  hx::HexapodEvaluator robot(model, world, config);
+  const double reference = robot.run(hx::reference_gait()).fitness_m;
+  Rng noise_rng = Rng::derive(opt.seed, 2);
+
+  if (!opt.quiet) {
+    fmt::print(stderr, "ite adapt: {} on the hexapod ({}, slope {} deg), map {} ({} entries), "
+               "noise {}, up to {} trials; the reference gait does {:.2f} m here\n",
+               opt.method, damage.to_string(), opt.slope_deg, map_path, map.elites.size(),
+               opt.noise, trials, reference);
+    fmt::print(stderr, "{:>5} {:>6} {:>9} {:>8} {:>9} {:>9} {:>9}  {}\n", "trial", "cell",
+               "predicted", "stddev", "measured", "observed", "best", "stop test");
+  }
+  std::string csv =
+      "trial,entry,cell,prior,predicted_mean,predicted_stddev,ucb,measured,observed,best,"
+      "max_mean,stop_threshold,stop_met,d0,d1,d2,d3,d4,d5\n";
+  std::vector<std::array<double, hx::kNumLegs>> measured_duty;
+  while (!adapter->should_stop()) {
+    const adapt::Proposal p = adapter->propose();
+    const hx::TrialResult r = robot.run(p.genome);
+    const double measured = r.status == hx::TrialResult::Status::kInvalid ? 0.0 : r.fitness_m;
+    const double observed = opt.noise == "paper" ? paper_noise(measured, noise_rng) : measured;
+    adapter->observe(observed);
+    measured_duty.push_back(r.duty_factors);
+    const adapt::Trial& t = adapter->result().trace.back();
+    const int k = adapter->num_trials();
+    if (!opt.quiet) {
+      const std::string stop =
+          std::isfinite(t.stop_threshold)
+              ? fmt::format("{:.3f} {} 0.9 x max mu = {:.3f}{}", t.best_observed,
+                            t.stop_met ? ">=" : "<", t.stop_threshold,
+                            t.stop_met ? "  -> stop" : "")
+              : "(fixed budget)";
+      fmt::print(stderr, "{:>5} {:>6} {:>9} {:>8} {:>9.3f} {:>9.3f} {:>9.3f}  {}\n", k,
+                 p.cell_index >= 0 ? std::to_string(p.cell_index) : "-", fmt_num(p.mean),
+                 fmt_num(p.stddev), measured, observed, t.best_observed, stop);
+    }
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}", k, p.entry_index, p.cell_index,
+                       p.prior, p.mean, p.stddev, p.ucb, measured, observed, t.best_observed,
+                       t.max_mean, t.stop_threshold, t.stop_met ? 1 : 0);
+    for (double d : r.duty_factors) {
+      csv += fmt::format(",{}", d);
+    }
+    csv += '\n';
+    if (!opt.trace.empty()) {
+      write_file_atomically(opt.trace, csv);  // after every trial: nothing is lost
+    }
+  }
+  const adapt::AdaptationResult& result = adapter->result();
+  const adapt::Trial& best = result.best();
+  const bool stopped = result.stop_reason == adapt::StopReason::kCriterionMet;
+  // the best trial's behaviour: the map entry's descriptor, or the measured one without an entry
+  const std::vector<double> best_descriptor =
+      !best.proposal.descriptor.empty()
+          ? best.proposal.descriptor
+          : std::vector<double>(measured_duty[static_cast<std::size_t>(result.best_trial_index)]
+                                    .begin(),
+                                measured_duty[static_cast<std::size_t>(result.best_trial_index)]
+                                    .end());
+  if (opt.json) {
+    nlohmann::ordered_json j;
+    j["method"] = opt.method;
+    j["trials"] = adapter->num_trials();
+    j["stopped"] = stopped;
+    j["best_performance"] = best.observed;
+    j["best_params"] = best.proposal.genome;
+    j["best_descriptor"] = best_descriptor;
+    j["reference_performance"] = reference;
+    j["best_trial"] = result.best_trial_index + 1;
+    j["damage"] = damage.to_string();
+    j["slope_deg"] = opt.slope_deg;
+    j["noise"] = opt.noise;
+    j["seed"] = opt.seed;
+    j["map"] = map_path;
+    fmt::print("{}\n", j.dump());
+  }
+  if (!opt.quiet) {
+    fmt::print(stderr, "ite adapt: {} after {} trials; best: trial {} with {:.3f} m (cell {}), "
+               "the reference gait: {:.3f} m{}\n",
+               stopped ? "stopped" : "budget used", adapter->num_trials(),
+               result.best_trial_index + 1, best.observed,
+               best.proposal.cell_index >= 0 ? std::to_string(best.proposal.cell_index) : "-",
+               reference, opt.trace.empty() ? "" : "; trace in " + opt.trace);
+  }
+}
+
+}  // namespace
+
+void add_adapt_command(CLI::App& app) {
+  auto opt = std::make_shared<AdaptOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "adapt", "Adapt to damage with M-BOA (or a baseline) on the simulated hexapod");
+  cmd->add_option("--map", opt->map, "the behaviour-performance map (default: the shipped map)");
+  cmd->add_option("--damage", opt->damages,
+                  "missing:L | shortened:L[:FACTOR] | unpowered:L | repaired:L; repeatable")
+      ->take_all();
+  cmd->add_option("--slope", opt->slope_deg, "ground slope in degrees, -20..20");
+  cmd->add_option("--seed", opt->seed, "seed of the noise and of the random baselines");
+  cmd->add_option("--noise", opt->noise,
+                  "paper (each observation x N(0.95, 0.1^2), outside [0, 2.5] m -> 0) or none");
+  cmd->add_option("--method", opt->method,
+                  "ite (M-BOA, default) | random | bo-noprior | bo-params | policy-gradient");
+  cmd->add_option("--trials", opt->trials,
+                  "trial budget (default 20; the baselines always use all of it)");
+  cmd->add_option("--trace", opt->trace, "write every trial to this CSV file as it happens");
+  cmd->add_flag("--external", opt->external,
+                "a physical robot: JSON lines with its driver on stdin/stdout "
+                "(docs/robot_protocol.md)");
+  cmd->add_option("--log", opt->log, "--external: the session log, written after every trial");
+  cmd->add_option("--resume", opt->resume, "--external: continue the session in this log");
+  cmd->add_flag("--json", opt->json, "end with one JSON object on stdout");
+  cmd->add_flag("--quiet", opt->quiet, "no per-trial lines on stderr");
+  cmd->callback([opt] { run_adapt(*opt); });
+}
+
+}  // namespace ite::app

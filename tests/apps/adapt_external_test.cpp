@@ -1,0 +1,218 @@
+// `ite adapt --external` end to end: the test plays the robot's driver over the JSON-lines
+// protocol (docs/robot_protocol.md) with the simulator, including retries, malformed replies and
+// a resumed session.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace {
+
+using testing::HasSubstr;
+namespace fs = std::filesystem;
+
+/// `ite adapt --external ...` with its stdin and stdout connected to the test
+class Session {
+ public:
+  explicit Session(const std::string& args) {
+    int to_child[2];
+    int from_child[2];
+    EXPECT_EQ(pipe(to_child), 0);
+    EXPECT_EQ(pipe(from_child), 0);
+    err_path_ = fs::temp_directory_path() / ("ite_external_err_" + std::to_string(getpid()));
+    pid_ = fork();
+    if (pid_ == 0) {
+      dup2(to_child[0], 0);
+      dup2(from_child[1], 1);
+      close(to_child[1]);
+      close(from_child[0]);
+      const std::string cmd = "exec " + std::string(ITE_CLI_PATH) + " adapt --external --quiet " +
+                              args + " 2>" + err_path_.string();
+      execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    close(to_child[0]);
+    close(from_child[1]);
+    in_ = fdopen(from_child[0], "r");
+    out_ = fdopen(to_child[1], "w");
+  }
+
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+  ~Session() {
+    if (out_ != nullptr) {
+      fclose(out_);
+    }
+    if (in_ != nullptr) {
+      fclose(in_);
+    }
+    if (pid_ > 0 && !waited_) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+    fs::remove(err_path_);
+  }
+
+  /// the next JSON line from ite, or null at end of output
+  nlohmann::json read() {
+    std::string line;
+    int c = 0;
+    while ((c = fgetc(in_)) != EOF && c != '\n') {
+      line.push_back(static_cast<char>(c));
+    }
+    if (line.empty()) {
+      return nullptr;
+    }
+    return nlohmann::json::parse(line);
+  }
+
+  void write(const std::string& line) {
+    fputs((line + "\n").c_str(), out_);
+    fflush(out_);
+  }
+
+  /// closes ite's stdin and waits; returns the exit code and its stderr
+  std::pair<int, std::string> finish() {
+    fclose(out_);
+    out_ = nullptr;
+    int status = 0;
+    waitpid(pid_, &status, 0);
+    waited_ = true;
+    std::ifstream e(err_path_);
+    std::stringstream ss;
+    ss << e.rdbuf();
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
+  }
+
+ private:
+  pid_t pid_{-1};
+  bool waited_{false};
+  FILE* in_{nullptr};
+  FILE* out_{nullptr};
+  fs::path err_path_;
+};
+
+/// the simulated damaged robot: `ite eval` in the 2015 adaptation variant
+double measure(const nlohmann::json& params) {
+  std::ostringstream p;
+  p.precision(17);
+  for (const auto& v : params) {
+    p << v.get<double>() << ' ';
+  }
+  const std::string cmd = std::string(ITE_CLI_PATH) +
+                          " eval --variant adaptation --json --damage missing:1 --params '" +
+                          p.str() + "'";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  std::size_t n = 0;
+  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) {
+    out.append(buf.data(), n);
+  }
+  pclose(pipe);
+  return nlohmann::json::parse(out)["fitness"].get<double>();
+}
+
+/// plays the robot until ite is done; returns ite's final message
+nlohmann::json play(Session& s) {
+  while (true) {
+    const nlohmann::json m = s.read();
+    if (m.is_null() || m.contains("done")) {
+      return m;
+    }
+    s.write(nlohmann::json{{"trial", m["trial"]}, {"performance", measure(m["params"])}}.dump());
+  }
+}
+
+fs::path log_path(const std::string& name) {
+  const auto p = fs::temp_directory_path() / ("ite_external_" + name + ".json");
+  fs::remove(p);
+  return p;
+}
+
+TEST(AdaptExternalTest, ASessionRunsOverTheProtocolAndRetriesAreHonoured) {
+  const auto log = log_path("plain");
+  Session s("--log " + log.string());
+  const nlohmann::json first = s.read();
+  ASSERT_EQ(first["trial"], 1);
+  EXPECT_EQ(first["params"].size(), 36u);
+  EXPECT_EQ(first["descriptor"].size(), 6u);
+  EXPECT_TRUE(first["predicted"].is_number());
+  // the robot could not run it: ite sends the same trial again
+  s.write(R"({"trial": 1, "retry": true})");
+  const nlohmann::json again = s.read();
+  EXPECT_EQ(again, first);
+  s.write(nlohmann::json{{"trial", 1}, {"performance", measure(again["params"])}}.dump());
+  const nlohmann::json done = play(s);
+  ASSERT_FALSE(done.is_null());
+  EXPECT_EQ(done["done"], true);
+  EXPECT_GE(done["trials"].get<int>(), 1);
+  EXPECT_EQ(done["best_params"].size(), 36u);
+  EXPECT_EQ(s.finish().first, 0);
+  // the log holds every trial
+  std::ifstream in(log);
+  const auto state = nlohmann::json::parse(in);
+  EXPECT_EQ(state["observations"].size(), done["trials"].get<std::size_t>());
+}
+
+TEST(AdaptExternalTest, MalformedRepliesGiveAClearErrorAndTheSessionResumes) {
+  const auto reference = log_path("reference");
+  Session straight("--log " + reference.string());
+  const nlohmann::json expected = play(straight);
+  ASSERT_EQ(straight.finish().first, 0);
+
+  const auto log = log_path("broken");
+  {
+    Session s("--log " + log.string());
+    const nlohmann::json m = s.read();
+    s.write(nlohmann::json{{"trial", 1}, {"performance", measure(m["params"])}}.dump());
+    const nlohmann::json second = s.read();
+    ASSERT_EQ(second["trial"], 2);
+    s.write("this is not json");
+    const auto [code, err] = s.finish();
+    EXPECT_EQ(code, 1);
+    EXPECT_THAT(err, HasSubstr("robot reply to trial 2"));
+    EXPECT_THAT(err, HasSubstr("not JSON"));
+    EXPECT_THAT(err, HasSubstr("--resume " + log.string()));
+  }
+  {
+    Session s("--resume " + log.string());
+    const nlohmann::json m = s.read();
+    EXPECT_EQ(m["trial"], 2) << "the saved session continues with the unanswered trial";
+    s.write(R"({"trial": 7, "performance": 0.3})");
+    const auto [code, err] = s.finish();
+    EXPECT_EQ(code, 1);
+    EXPECT_THAT(err, HasSubstr("answers trial 7, expected trial 2"));
+  }
+  {
+    Session s("--resume " + log.string());
+    (void)s.read();
+    s.write(R"({"trial": 2, "performance": "fast"})");
+    EXPECT_THAT(s.finish().second, HasSubstr("expected a finite number in 'performance'"));
+  }
+  {
+    Session s("--resume " + log.string());
+    (void)s.read();
+    const auto [code, err] = s.finish();  // the driver hangs up
+    EXPECT_EQ(code, 1);
+    EXPECT_THAT(err, HasSubstr("closed the connection before answering trial 2"));
+  }
+  Session s("--resume " + log.string());
+  // the first message is trial 2 again: play from there
+  const nlohmann::json resumed = play(s);
+  ASSERT_EQ(s.finish().first, 0);
+  EXPECT_EQ(resumed, expected) << "the interrupted session ends as the uninterrupted one";
+}
+
+}  // namespace
