@@ -124,6 +124,12 @@ double measure(const nlohmann::json& params) {
   return nlohmann::json::parse(out)["fitness"].get<double>();
 }
 
+/// the robot's answer: the first trial "fails" (0 m) so that every session has a second trial
+/// whatever the map; the others are measured on the simulated damaged robot
+double answer(const nlohmann::json& m) {
+  return m["trial"].get<int>() == 1 ? 0.0 : measure(m["params"]);
+}
+
 /// plays the robot until ite is done; returns ite's final message
 nlohmann::json play(Session& s) {
   while (true) {
@@ -131,7 +137,7 @@ nlohmann::json play(Session& s) {
     if (m.is_null() || m.contains("done")) {
       return m;
     }
-    s.write(nlohmann::json{{"trial", m["trial"]}, {"performance", measure(m["params"])}}.dump());
+    s.write(nlohmann::json{{"trial", m["trial"]}, {"performance", answer(m)}}.dump());
   }
 }
 
@@ -153,7 +159,7 @@ TEST(AdaptExternalTest, ASessionRunsOverTheProtocolAndRetriesAreHonoured) {
   s.write(R"({"trial": 1, "retry": true})");
   const nlohmann::json again = s.read();
   EXPECT_EQ(again, first);
-  s.write(nlohmann::json{{"trial", 1}, {"performance", measure(again["params"])}}.dump());
+  s.write(nlohmann::json{{"trial", 1}, {"performance", answer(again)}}.dump());
   const nlohmann::json done = play(s);
   ASSERT_FALSE(done.is_null());
   EXPECT_EQ(done["done"], true);
@@ -176,7 +182,7 @@ TEST(AdaptExternalTest, MalformedRepliesGiveAClearErrorAndTheSessionResumes) {
   {
     Session s("--log " + log.string());
     const nlohmann::json m = s.read();
-    s.write(nlohmann::json{{"trial", 1}, {"performance", measure(m["params"])}}.dump());
+    s.write(nlohmann::json{{"trial", 1}, {"performance", answer(m)}}.dump());
     const nlohmann::json second = s.read();
     ASSERT_EQ(second["trial"], 2);
     s.write("this is not json");
