@@ -2,6 +2,8 @@
 // bad-input path (one clear `error:` line, non-zero exit, never a crash).
 #include <sys/wait.h>
 
+#include "apps/cli_runner.hpp"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -18,35 +20,8 @@ namespace {
 
 using testing::HasSubstr;
 
-struct CliRun {
-  int exit_code{-1};
-  std::string out;
-  std::string err;
-};
-
-CliRun run_cli(const std::string& args) {
-  const auto dir = std::filesystem::temp_directory_path();
-  const auto err_path = dir / ("ite_cli_test_err_" + std::to_string(::getpid()));
-  const std::string cmd = std::string(ITE_CLI_PATH) + " " + args + " 2>" + err_path.string();
-  CliRun r;
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (pipe == nullptr) {
-    return r;
-  }
-  std::array<char, 4096> buf{};
-  std::size_t n = 0;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) {
-    r.out.append(buf.data(), n);
-  }
-  const int status = ::pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream e(err_path);
-  std::stringstream ss;
-  ss << e.rdbuf();
-  r.err = ss.str();
-  std::filesystem::remove(err_path);
-  return r;
-}
+using ite::test::CliRun;
+using ite::test::run_cli;
 
 std::filesystem::path write_file(const std::string& name, const std::string& content) {
   const auto path = std::filesystem::temp_directory_path() / ("ite_cli_test_" + name);

@@ -4,6 +4,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "apps/cli_runner.hpp"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -23,32 +25,8 @@ namespace {
 using testing::HasSubstr;
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int exit_code{-1};
-  std::string out;
-  std::string err;
-};
-
-CliRun run_cli(const std::string& args, const std::string& prefix = "") {
-  const auto err_path = fs::temp_directory_path() / ("ite_map_test_err_" + std::to_string(getpid()));
-  const std::string cmd =
-      prefix + std::string(ITE_CLI_PATH) + " " + args + " 2>" + err_path.string();
-  CliRun r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf{};
-  std::size_t n = 0;
-  while (pipe != nullptr && (n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) {
-    r.out.append(buf.data(), n);
-  }
-  const int status = pipe != nullptr ? pclose(pipe) : -1;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream e(err_path);
-  std::stringstream ss;
-  ss << e.rdbuf();
-  r.err = ss.str();
-  fs::remove(err_path);
-  return r;
-}
+using ite::test::CliRun;
+using ite::test::run_cli;
 
 fs::path fresh(const std::string& name) {
   const auto dir = fs::temp_directory_path() / ("ite_map_test_" + name);
