@@ -152,8 +152,11 @@ TEST(MapCliTest, MpiRanksGiveTheSameMapAsThreads) {
   const CliRun r = run_cli(
       "map --config " + small_config().string() + " --out " + mpi.string() +
           " --quiet --threads 1",
+      // OpenMPI's own allocations (MCA plugins, hwloc) outlive MPI_Finalize: LeakSanitizer
+      // (dev preset) would report them as leaks of the ranks; ite's code paths are the same as
+      // in the leak-checked threaded runs
       "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader "
-      "mpirun --oversubscribe -np 3 ");
+      "ASAN_OPTIONS=detect_leaks=0 mpirun --oversubscribe -np 3 ");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(elites(mpi), elites(threaded));
 }
