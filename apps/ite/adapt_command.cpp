@@ -213,9 +213,7 @@ void run_adapt(const AdaptOptions& opt) {
   if (opt.noise != "paper" && opt.noise != "none") {
     throw ConfigError(fmt::format("--noise '{}': expected 'paper' or 'none'", opt.noise));
   }
-  if (!std::isfinite(opt.slope_deg) || opt.slope_deg < -20.0 || opt.slope_deg > 20.0) {
-    throw ConfigError(fmt::format("--slope {}: expected degrees in [-20, 20]", opt.slope_deg));
-  }
+  const double slope_rad = slope_flag_rad(opt.slope_deg);
   if (opt.trials < 0 || opt.trials > 100000) {
     throw ConfigError(fmt::format("--trials {}: expected a number of trials in 1..100000",
                                   opt.trials));
@@ -242,7 +240,7 @@ void run_adapt(const AdaptOptions& opt) {
   const hx::Damage damage = hx::parse_damages(opt.damages);
   const sim::RobotModel model = hx::build_model(hx::HexapodParams{}, damage);
   sim::WorldConfig world;
-  world.slope_rad = opt.slope_deg * std::numbers::pi / 180.0;
+  world.slope_rad = slope_rad;
   hx::EvalConfig config;
   config.variant = hx::EvalConfig::Variant::kAdaptation;
   hx::HexapodEvaluator robot(model, world, config);

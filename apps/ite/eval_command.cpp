@@ -150,9 +150,7 @@ void run_eval(const EvalOptions& opt) {
     inputs = hx::read_params_file(opt.params_file);
     label = opt.params_file;
   }
-  if (!std::isfinite(opt.slope_deg) || opt.slope_deg < -20.0 || opt.slope_deg > 20.0) {
-    throw ConfigError(fmt::format("--slope {}: expected degrees in [-20, 20]", opt.slope_deg));
-  }
+  const double slope_rad = slope_flag_rad(opt.slope_deg);
   const hx::Damage damage = hx::parse_damages(opt.damages);
   hx::EvalConfig config;
   if (opt.variant == "map") {
@@ -168,7 +166,7 @@ void run_eval(const EvalOptions& opt) {
     world = world.with_contact_time_step(config.dt_s, opt.dt_s);
     config = config.with_time_step(opt.dt_s);
   }
-  world.slope_rad = opt.slope_deg * std::numbers::pi / 180.0;
+  world.slope_rad = slope_rad;
   const sim::RobotModel model = hx::build_model(hx::HexapodParams{}, damage);
 
   std::vector<std::array<double, hx::kNumParams>> params;
@@ -256,6 +254,13 @@ void run_eval(const EvalOptions& opt) {
 }
 
 }  // namespace
+
+double slope_flag_rad(double slope_deg) {
+  if (!std::isfinite(slope_deg) || slope_deg < -20.0 || slope_deg > 20.0) {
+    throw ConfigError(fmt::format("--slope {}: expected degrees in [-20, 20]", slope_deg));
+  }
+  return slope_deg * std::numbers::pi / 180.0;
+}
 
 void add_eval_command(CLI::App& app) {
   auto opt = std::make_shared<EvalOptions>();
