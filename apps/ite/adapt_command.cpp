@@ -49,14 +49,6 @@ struct AdaptOptions {
   std::string resume;
 };
 
-/// the shipped map: $ITE_DATA_DIR/maps/hexapod_duty, else the source tree's data/
-std::string default_map() {
-  if (const char* dir = std::getenv("ITE_DATA_DIR")) {
-    return std::string(dir) + "/maps/hexapod_duty";
-  }
-  return std::string(ITE_SOURCE_DATA_DIR) + "/maps/hexapod_duty";
-}
-
 /// The 2015 simulated-adaptation experiments' measurement noise: each observation multiplied by
 /// a N(0.95, 0.1^2) factor; values outside [0, 2.5] m become 0.
 double paper_noise(double value, Rng& rng) {
@@ -219,7 +211,7 @@ void run_adapt(const AdaptOptions& opt) {
                                   opt.trials));
   }
   const int trials = opt.trials > 0 ? opt.trials : 20;
-  const std::string map_path = opt.map.empty() ? default_map() : opt.map;
+  const std::string map_path = opt.map.empty() ? default_map_path() : opt.map;
   const io::MapFile map = io::read_map(map_path);
   if (map.info.robot != "hexapod" || map.genome_dim != hx::kNumParams) {
     throw ConfigError(fmt::format("--map {}: a {} map with {} parameters; ite adapt drives the "

@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -254,6 +255,13 @@ void run_eval(const EvalOptions& opt) {
 }
 
 }  // namespace
+
+std::string default_map_path() {
+  if (const char* dir = std::getenv("ITE_DATA_DIR")) {
+    return std::string(dir) + "/maps/hexapod_duty";
+  }
+  return std::string(ITE_SOURCE_DATA_DIR) + "/maps/hexapod_duty";
+}
 
 double slope_flag_rad(double slope_deg) {
   if (!std::isfinite(slope_deg) || slope_deg < -20.0 || slope_deg > 20.0) {

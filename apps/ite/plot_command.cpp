@@ -1,0 +1,406 @@
+// `ite plot`: figures of maps, adaptations and map runs. The numbers are prepared here (maps
+// read and checked, adaptations replayed through M-BOA); python/ite_plot/*.py draws them with
+// matplotlib.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fmt/core.h>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include "apps/ite/commands.hpp"
+#include "apps/ite/python_figures.hpp"
+#include "ite/adapt/mboa.hpp"
+#include "ite/adapt/repertoire.hpp"
+#include "ite/core/atomic_file.hpp"
+#include "ite/core/error.hpp"
+#include "ite/io/map_io.hpp"
+#include "ite/qd/cvt.hpp"
+#include "ite/qd/grid.hpp"
+
+namespace ite::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+/// A scratch folder for the numbers handed to the figure scripts, removed on scope exit.
+class ScratchDir {
+ public:
+  ScratchDir() {
+    std::string pattern = (fs::temp_directory_path() / "ite_plot.XXXXXX").string();
+    if (mkdtemp(pattern.data()) == nullptr) {
+      throw IoError(fmt::format("cannot create a temporary folder {}", pattern));
+    }
+    path_ = pattern;
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  [[nodiscard]] const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+std::string join(const std::vector<std::int64_t>& v) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    s += (i > 0 ? "," : "") + std::to_string(v[i]);
+  }
+  return s;
+}
+
+/// The per-entry coordinates the figures place a map entry at: the grid's multi-index (cells),
+/// or for a CVT the raw descriptor (scatter).
+struct Layout {
+  bool grid{false};
+  std::vector<std::int64_t> cells_per_dim;  ///< grid only
+  std::size_t num_dims{0};
+};
+
+Layout layout_of(const io::MapFile& map) {
+  Layout l;
+  if (const auto* g = std::get_if<qd::Grid>(&map.cells)) {
+    l.grid = true;
+    for (int n : g->config().cells_per_dim) {
+      l.cells_per_dim.push_back(n);
+    }
+    l.num_dims = g->num_dims();
+  } else {
+    l.num_dims = std::get<qd::Cvt>(map.cells).num_dims();
+  }
+  return l;
+}
+
+/// "c0,...,c{D-1}" of an entry: grid coordinates, or the raw descriptor for a CVT.
+std::string coords_of(const io::MapFile& map, const qd::Elite& e) {
+  std::string s;
+  if (const auto* g = std::get_if<qd::Grid>(&map.cells)) {
+    const std::vector<std::int64_t> m = g->multi_index(e.cell_index);
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      s += (i > 0 ? "," : "") + std::to_string(m[i]);
+    }
+  } else {
+    for (std::size_t i = 0; i < e.descriptor.size(); ++i) {
+      s += (i > 0 ? "," : "") + fmt::format("{:.6g}", e.descriptor[i]);
+    }
+  }
+  return s;
+}
+
+std::string coords_header(std::size_t num_dims) {
+  std::string s;
+  for (std::size_t i = 0; i < num_dims; ++i) {
+    s += (i > 0 ? "," : "") + fmt::format("c{}", i);
+  }
+  return s;
+}
+
+std::vector<std::string> layout_args(const Layout& l) {
+  std::vector<std::string> a{"--layout", l.grid ? "grid" : "scatter"};
+  if (l.grid) {
+    a.push_back("--cells-per-dim");
+    a.push_back(join(l.cells_per_dim));
+  }
+  return a;
+}
+
+std::string map_title(const io::MapFile& map, const std::string& path) {
+  return fmt::format("{} map ({} descriptor, {}), {} evaluations, {} entries", map.info.robot,
+                     map.info.descriptor, map.info.damage, map.info.num_evaluations,
+                     map.elites.size()) +
+         (path.empty() ? "" : "\n" + path);
+}
+
+void check_out_file(const std::string& out, const char* flag) {
+  const std::string ext = fs::path(out).extension().string();
+  if (ext != ".png" && ext != ".svg" && ext != ".pdf") {
+    throw ConfigError(fmt::format("{} {}: expected a file ending in .png, .svg or .pdf", flag, out));
+  }
+}
+
+// ---- ite plot map -----------------------------------------------------------------------------
+
+struct PlotMapOptions {
+  std::string map;
+  std::string out{"map.png"};
+};
+
+void run_plot_map(const PlotMapOptions& opt) {
+  check_out_file(opt.out, "--out");
+  const io::MapFile map = io::read_map(opt.map);
+  if (map.elites.empty()) {
+    throw ConfigError(fmt::format("{}: the map has no entries to plot", opt.map));
+  }
+  const Layout layout = layout_of(map);
+  std::string csv = "cell," + coords_header(layout.num_dims) + ",fitness\n";
+  for (const qd::Elite& e : map.elites) {
+    csv += fmt::format("{},{},{:.6g}\n", e.cell_index, coords_of(map, e), e.fitness);
+  }
+  const ScratchDir scratch;
+  const fs::path data = scratch.path() / "map.csv";
+  write_file_atomically(data, csv);
+  std::int64_t num_cells = 0;
+  std::visit([&](const auto& c) { num_cells = c.num_cells(); }, map.cells);
+  std::vector<std::string> args{"--csv", data.string(), "--out", opt.out, "--title",
+                                map_title(map, opt.map), "--robot", map.info.robot,
+                                "--num-cells", std::to_string(num_cells)};
+  const std::vector<std::string> l = layout_args(layout);
+  args.insert(args.end(), l.begin(), l.end());
+  if (const auto* g = std::get_if<qd::Grid>(&map.cells)) {  // the outer blocks' bin centres
+    for (std::size_t dim = 0; dim < std::min<std::size_t>(2, g->num_dims()); ++dim) {
+      std::string labels;
+      for (int b = 0; b < g->config().cells_per_dim[dim]; ++b) {
+        std::vector<std::int64_t> m(g->num_dims(), 0);
+        m[dim] = b;
+        labels += (b > 0 ? "," : "") +
+                  fmt::format("{:.2g}", g->cell_centre(g->flat_index(m))[dim]);
+      }
+      args.push_back(dim == 0 ? "--x-labels" : "--y-labels");
+      args.push_back(labels);
+    }
+  }
+  run_figure_script("map.py", args);
+  fmt::print("ite plot map: {} ({} entries) -> {}\n", opt.map, map.elites.size(), opt.out);
+}
+
+// ---- ite plot adapt ---------------------------------------------------------------------------
+
+struct PlotAdaptOptions {
+  std::string trace;
+  std::string map;
+  std::string out{"adapt_plots"};
+};
+
+struct TraceRow {
+  int trial{0};
+  std::int64_t entry{-1};
+  std::int64_t cell{-1};
+  double observed{0.0};
+  std::optional<double> predicted_mean;  ///< μ at the entry before the trial, when recorded
+};
+
+/// Reads the `ite adapt --trace` CSV: the columns trial, entry, cell and observed by name.
+std::vector<TraceRow> read_trace(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) {
+    throw IoError(fmt::format("{}: cannot read the adaptation trace", path));
+  }
+  std::string line;
+  if (!std::getline(in, line)) {
+    throw ConfigError(fmt::format("{}: empty file, expected an `ite adapt --trace` CSV", path));
+  }
+  std::vector<std::string> header;
+  {
+    std::stringstream ss(line);
+    std::string f;
+    while (std::getline(ss, f, ',')) {
+      header.push_back(f);
+    }
+  }
+  auto column = [&](const std::string& name) {
+    for (std::size_t i = 0; i < header.size(); ++i) {
+      if (header[i] == name) {
+        return i;
+      }
+    }
+    throw ConfigError(fmt::format("{}: no '{}' column; expected an `ite adapt --trace` CSV "
+                                  "(trial,entry,cell,...,observed,...)",
+                                  path, name));
+  };
+  const std::size_t c_trial = column("trial");
+  const std::size_t c_entry = column("entry");
+  const std::size_t c_cell = column("cell");
+  const std::size_t c_obs = column("observed");
+  std::optional<std::size_t> c_pred;
+  for (std::size_t i = 0; i < header.size(); ++i) {
+    if (header[i] == "predicted_mean") {
+      c_pred = i;
+    }
+  }
+  std::vector<TraceRow> rows;
+  int line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty()) {
+      continue;
+    }
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string v;
+    while (std::getline(ss, v, ',')) {
+      f.push_back(v);
+    }
+    if (f.size() != header.size()) {
+      throw ConfigError(fmt::format("{}:{}: {} fields, expected {} as in the header", path,
+                                    line_no, f.size(), header.size()));
+    }
+    TraceRow r;
+    try {
+      std::size_t used = 0;
+      r.trial = std::stoi(f[c_trial], &used);
+      r.entry = std::stoll(f[c_entry]);
+      r.cell = std::stoll(f[c_cell]);
+      r.observed = std::stod(f[c_obs]);
+      if (c_pred) {
+        r.predicted_mean = std::stod(f[*c_pred]);
+      }
+    } catch (const std::exception&) {
+      throw ConfigError(fmt::format("{}:{}: trial/entry/cell/observed '{}' are not numbers",
+                                    path, line_no, line));
+    }
+    if (r.trial != static_cast<int>(rows.size()) + 1) {
+      throw ConfigError(fmt::format("{}:{}: trial {}, expected {} (trials in order from 1)",
+                                    path, line_no, r.trial, rows.size() + 1));
+    }
+    if (!std::isfinite(r.observed)) {
+      throw ConfigError(fmt::format("{}:{}: observed value '{}' is not finite", path, line_no,
+                                    f[c_obs]));
+    }
+    rows.push_back(r);
+  }
+  if (rows.empty()) {
+    throw ConfigError(fmt::format("{}: no trials in the trace", path));
+  }
+  return rows;
+}
+
+void run_plot_adapt(const PlotAdaptOptions& opt) {
+  const std::vector<TraceRow> trace = read_trace(opt.trace);
+  const std::string map_path = opt.map.empty() ? default_map_path() : opt.map;
+  const io::MapFile map = io::read_map(map_path);
+  for (const TraceRow& r : trace) {
+    if (r.entry < 0) {
+      throw ConfigError(fmt::format(
+          "{}: trial {} tested no map entry (a bo-params or policy-gradient trace); ite plot "
+          "adapt draws adaptations over a map",
+          opt.trace, r.trial));
+    }
+    if (static_cast<std::size_t>(r.entry) >= map.elites.size() ||
+        map.elites[static_cast<std::size_t>(r.entry)].cell_index != r.cell) {
+      throw ConfigError(fmt::format("{}: trial {} tested entry {} in cell {}, which is not an "
+                                    "entry of the map {} (pass the map the adaptation used with "
+                                    "--map)",
+                                    opt.trace, r.trial, r.entry, r.cell, map_path));
+    }
+  }
+  // replay the observations through M-BOA: the posterior mean after each trial
+  const adapt::Repertoire repertoire = adapt::Repertoire::from_elites(map.elites);
+  adapt::MboaConfig config;
+  config.max_trials = static_cast<int>(trace.size());
+  adapt::Mboa mboa(repertoire, config);
+  const std::size_t n = map.elites.size();
+  std::vector<std::vector<double>> means;
+  means.emplace_back(mboa.mean().data(), mboa.mean().data() + n);
+  for (const TraceRow& r : trace) {
+    const adapt::Proposal p = mboa.propose_entry(r.entry);
+    // the replay must be the adaptation that made the trace: same map, same M-BOA
+    if (r.predicted_mean && !(std::abs(p.mean - *r.predicted_mean) <=
+                              1e-9 * std::max(1.0, std::abs(p.mean)))) {
+      throw ConfigError(fmt::format(
+          "{}: trial {} recorded a predicted mean of {}, M-BOA replayed over {} predicts {}: the "
+          "trace was not made by `ite adapt --method ite` with this map (pass its map with --map)",
+          opt.trace, r.trial, *r.predicted_mean, map_path, p.mean));
+    }
+    mboa.observe(r.observed);
+    means.emplace_back(mboa.mean().data(), mboa.mean().data() + n);
+  }
+  const Layout layout = layout_of(map);
+  std::string csv = "entry," + coords_header(layout.num_dims);
+  for (std::size_t k = 0; k < means.size(); ++k) {
+    csv += fmt::format(",mean{}", k);
+  }
+  csv += '\n';
+  for (std::size_t i = 0; i < n; ++i) {
+    csv += fmt::format("{},{}", i, coords_of(map, map.elites[i]));
+    for (const std::vector<double>& m : means) {
+      csv += fmt::format(",{:.5g}", m[i]);
+    }
+    csv += '\n';
+  }
+  std::string tested = "trial,entry," + coords_header(layout.num_dims) + ",observed\n";
+  for (const TraceRow& r : trace) {
+    tested += fmt::format("{},{},{},{:.6g}\n", r.trial, r.entry,
+                          coords_of(map, map.elites[static_cast<std::size_t>(r.entry)]),
+                          r.observed);
+  }
+  const ScratchDir scratch;
+  write_file_atomically(scratch.path() / "means.csv", csv);
+  write_file_atomically(scratch.path() / "tested.csv", tested);
+  fs::create_directories(opt.out);
+  std::vector<std::string> args{"--means", (scratch.path() / "means.csv").string(), "--tested",
+                                (scratch.path() / "tested.csv").string(), "--out-dir", opt.out,
+                                "--title", fmt::format("{} ({} trials)", opt.trace, trace.size())};
+  const std::vector<std::string> l = layout_args(layout);
+  args.insert(args.end(), l.begin(), l.end());
+  run_figure_script("adapt.py", args);
+  fmt::print("ite plot adapt: {} trials over {} -> {}/predicted.png, "
+             "{}/predicted_normalised.png (and .svg)\n",
+             trace.size(), map_path, opt.out, opt.out);
+}
+
+// ---- ite plot progress ------------------------------------------------------------------------
+
+struct PlotProgressOptions {
+  std::string run_dir;
+  std::string out;
+};
+
+void run_plot_progress(const PlotProgressOptions& opt) {
+  const fs::path stats = fs::path(opt.run_dir) / "stats.csv";
+  if (!fs::is_regular_file(stats)) {
+    throw IoError(fmt::format("{}: no stats.csv (expected the run directory of `ite map`)",
+                              opt.run_dir));
+  }
+  const std::string out = opt.out.empty() ? (fs::path(opt.run_dir) / "progress.png").string()
+                                          : opt.out;
+  check_out_file(out, "--out");
+  run_figure_script("progress.py", {"--stats", stats.string(), "--out", out, "--title",
+                                    fmt::format("ite map run {}", opt.run_dir)});
+  fmt::print("ite plot progress: {} -> {}\n", stats.string(), out);
+}
+
+}  // namespace
+
+void add_plot_command(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand(
+      "plot", "Figures (PNG/SVG/PDF, matplotlib): maps, adaptations, map-run progress");
+  cmd->require_subcommand(1);
+
+  auto map_opt = std::make_shared<PlotMapOptions>();
+  CLI::App* m = cmd->add_subcommand(
+      "map", "The map coloured by fitness: a 6-D grid as nested 2-D grids (Fig. 4 of the paper), "
+             "a 2-D grid as a heat map, a CVT as a scatter of its first two descriptor values");
+  m->add_option("map", map_opt->map, "map directory or its map.toml")->required();
+  m->add_option("--out", map_opt->out, "figure file (.png, .svg or .pdf)")->capture_default_str();
+  m->callback([map_opt] { run_plot_map(*map_opt); });
+
+  auto adapt_opt = std::make_shared<PlotAdaptOptions>();
+  CLI::App* a = cmd->add_subcommand(
+      "adapt", "The predicted performance over the map after each trial of an adaptation, with "
+               "the tested entries and arrows between them (Extended Data Fig. 5/6)");
+  a->add_option("trace", adapt_opt->trace, "the CSV of `ite adapt --trace`")->required();
+  a->add_option("--map", adapt_opt->map, "the map the adaptation used (default: the shipped map)");
+  a->add_option("--out", adapt_opt->out, "output folder")->capture_default_str();
+  a->callback([adapt_opt] { run_plot_adapt(*adapt_opt); });
+
+  auto prog_opt = std::make_shared<PlotProgressOptions>();
+  CLI::App* p = cmd->add_subcommand(
+      "progress", "Coverage, QD-score and best fitness against evaluations of an `ite map` run");
+  p->add_option("run_dir", prog_opt->run_dir, "the run directory (with stats.csv)")->required();
+  p->add_option("--out", prog_opt->out, "figure file (default RUN_DIR/progress.png)");
+  p->callback([prog_opt] { run_plot_progress(*prog_opt); });
+}
+
+}  // namespace ite::app
