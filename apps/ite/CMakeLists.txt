@@ -12,5 +12,10 @@ target_compile_definitions(ite PRIVATE ITE_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR
 target_link_libraries(ite PRIVATE ite::core ite::qd ite::io ite::adapt ite::hexapod ite_warnings CLI11::CLI11
                       fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus MPI::MPI_CXX
                       Threads::Threads)
+if(ITE_WITH_RENDER)
+  target_sources(ite PRIVATE render_command.cpp video.cpp)
+  target_link_libraries(ite PRIVATE ite::render)
+  target_compile_definitions(ite PRIVATE ITE_WITH_RENDER=1)
+endif()
 # the CLI lands at build/<preset>/ite
 set_target_properties(ite PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

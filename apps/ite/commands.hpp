@@ -2,6 +2,9 @@
 
 #include <CLI/CLI.hpp>
 #include <string>
+#include <vector>
+
+#include "ite/robots/hexapod/evaluator.hpp"
 
 #include "apps/ite/distributed.hpp"
 
@@ -15,6 +18,33 @@ namespace ite::app {
 /// The shipped hexapod map, the default of `ite adapt` and `ite plot adapt`:
 /// $ITE_DATA_DIR/maps/hexapod_duty when ITE_DATA_DIR is set, else the source tree's data/.
 [[nodiscard]] std::string default_map_path();
+
+/// A video of one hexapod trial (`ite render`, and the demo).
+struct RenderRequest {
+  std::vector<double> params;        ///< 36 values in [0, 1]
+  std::vector<std::string> damages;  ///< as for --damage
+  double slope_rad{0.0};
+  bool map_variant{false};  ///< the map-creation simulator (else the adaptation one)
+  double duration_s{5.0};
+  int width{640};
+  int height{480};
+  double fps{30.0};
+  std::string out;      ///< .mp4 or .gif
+  std::string caption;  ///< first line of the caption drawn on every frame
+};
+
+struct RenderedTrial {
+  robots::hexapod::TrialResult result;  ///< the simulated trial (its whole length is shown)
+  int num_frames{0};
+};
+
+/// Simulates the trial recording every body's pose and writes the video.
+/// @throws ite::ConfigError for bad settings; ite::IoError / ite::SimError when rendering or
+///         encoding fails
+RenderedTrial render_trial(const RenderRequest& request);
+
+/// Adds `ite render`.
+void add_render_command(CLI::App& app);
 
 /// Adds `ite plot` (map, adapt, progress).
 void add_plot_command(CLI::App& app);

@@ -20,6 +20,9 @@ int main(int argc, char** argv) {
   ite::app::add_map_command(app, dist);
   ite::app::add_adapt_command(app);
   ite::app::add_plot_command(app);
+#ifdef ITE_WITH_RENDER
+  ite::app::add_render_command(app);
+#endif
   const std::string rank =
       dist.size() > 1 ? fmt::format(" (rank {} of {})", dist.rank(), dist.size()) : "";
   int code = 0;

@@ -56,7 +56,7 @@ class ScratchDir {
 std::string join(const std::vector<std::int64_t>& v) {
   std::string s;
   for (std::size_t i = 0; i < v.size(); ++i) {
-    s += (i > 0 ? "," : "") + std::to_string(v[i]);
+    s += fmt::format("{}{}", i > 0 ? "," : "", v[i]);
   }
   return s;
 }
@@ -89,11 +89,11 @@ std::string coords_of(const io::MapFile& map, const qd::Elite& e) {
   if (const auto* g = std::get_if<qd::Grid>(&map.cells)) {
     const std::vector<std::int64_t> m = g->multi_index(e.cell_index);
     for (std::size_t i = 0; i < m.size(); ++i) {
-      s += (i > 0 ? "," : "") + std::to_string(m[i]);
+      s += fmt::format("{}{}", i > 0 ? "," : "", m[i]);
     }
   } else {
     for (std::size_t i = 0; i < e.descriptor.size(); ++i) {
-      s += (i > 0 ? "," : "") + fmt::format("{:.6g}", e.descriptor[i]);
+      s += fmt::format("{}{:.6g}", i > 0 ? "," : "", e.descriptor[i]);
     }
   }
   return s;
@@ -102,7 +102,7 @@ std::string coords_of(const io::MapFile& map, const qd::Elite& e) {
 std::string coords_header(std::size_t num_dims) {
   std::string s;
   for (std::size_t i = 0; i < num_dims; ++i) {
-    s += (i > 0 ? "," : "") + fmt::format("c{}", i);
+    s += fmt::format("{}c{}", i > 0 ? "," : "", i);
   }
   return s;
 }
@@ -164,8 +164,7 @@ void run_plot_map(const PlotMapOptions& opt) {
       for (int b = 0; b < g->config().cells_per_dim[dim]; ++b) {
         std::vector<std::int64_t> m(g->num_dims(), 0);
         m[dim] = b;
-        labels += (b > 0 ? "," : "") +
-                  fmt::format("{:.2g}", g->cell_centre(g->flat_index(m))[dim]);
+        labels += fmt::format("{}{:.2g}", b > 0 ? "," : "", g->cell_centre(g->flat_index(m))[dim]);
       }
       args.push_back(dim == 0 ? "--x-labels" : "--y-labels");
       args.push_back(labels);

@@ -3,3 +3,7 @@ if(NOT ITE_SANITIZE)
   ite_add_test(NAME step_allocation_test SOURCES step_allocation_test.cpp LIBS ite::hexapod
                LABELS unit)
 endif()
+if(ITE_WITH_RENDER)
+  ite_add_test(NAME render_test SOURCES render_test.cpp LIBS ite::render ite::hexapod fmt::fmt
+               LABELS unit)
+endif()

@@ -88,6 +88,10 @@ class Plant {
   [[nodiscard]] virtual Eigen::Vector3d base_linear_velocity() const = 0;
   [[nodiscard]] virtual Eigen::Vector3d base_angular_velocity() const = 0;
 
+  /// Position of a body's centre (RobotModel::bodies order), world frame, m.
+  [[nodiscard]] virtual Eigen::Vector3d body_position(int body_index) const = 0;
+  /// Orientation of a body (body frame -> world frame).
+  [[nodiscard]] virtual Eigen::Quaterniond body_orientation(int body_index) const = 0;
   [[nodiscard]] virtual const ContactFlags& flags() const = 0;
   /// Whether the foot of a limb touched the ground during the last step.
   [[nodiscard]] virtual bool foot_in_contact(int limb_index) const = 0;

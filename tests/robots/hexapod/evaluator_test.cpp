@@ -117,6 +117,44 @@ TEST(HexapodEvaluatorTest, DeathStopsTheTrialEarly) {
   EXPECT_LT(r.num_steps, 334) << "no wasted steps once death is certain";
 }
 
+TEST(HexapodEvaluatorTest, WithoutStopAtDeathTheTrialRunsToItsEndWithTheSameOutcome) {
+  EvalConfig config;
+  config.stop_at_death = false;
+  const TrialResult stopped = run_reference({"missing:0"});
+  const TrialResult full = run_reference({"missing:0"}, config);
+  EXPECT_EQ(full.status, stopped.status);
+  EXPECT_EQ(full.reason, stopped.reason);
+  EXPECT_LT(stopped.num_steps, full.num_steps);
+  EXPECT_EQ(full.num_steps, 334);  // 5 s of 0.015 s steps (single-precision time, as in 2015)
+  // an alive trial is unaffected by the flag
+  EXPECT_EQ(run_reference({}, config).fitness_m, run_reference({}).fitness_m);
+}
+
+TEST(HexapodEvaluatorTest, RecordedBodyPosesIncludeTheBaseTelemetry) {
+  const sim::RobotModel model = build_model(HexapodParams{}, parse_damages({"missing:4"}));
+  HexapodEvaluator evaluator(model, sim::WorldConfig{}, EvalConfig{});
+  Telemetry t;
+  t.record_body_poses = true;
+  const TrialResult r = evaluator.run(reference_gait(), &t);
+  ASSERT_TRUE(r.alive()) << r.reason;
+  ASSERT_EQ(t.body_position_m.size(), t.time_s.size());
+  ASSERT_EQ(t.body_orientation.size(), t.time_s.size());
+  for (std::size_t k = 0; k < t.time_s.size(); ++k) {
+    ASSERT_EQ(t.body_position_m[k].size(), model.bodies.size());
+    EXPECT_EQ(t.body_position_m[k][0], t.base_position_m[k]);
+    EXPECT_TRUE(t.body_orientation[k][0].isApprox(t.base_orientation[k], 0.0));
+  }
+  // rigid links: a capsule's centre stays within its leg's reach of the base
+  for (std::size_t b = 1; b < model.bodies.size(); ++b) {
+    const double d0 = (model.bodies[b].position_m - model.bodies[0].position_m).norm();
+    const double d = (t.body_position_m.back()[b] - t.body_position_m.back()[0]).norm();
+    EXPECT_LT(d, d0 + 0.1) << "body " << b;
+  }
+  Telemetry plain;
+  (void)evaluator.run(reference_gait(), &plain);
+  EXPECT_TRUE(plain.body_position_m.empty()) << "poses only on request";
+}
+
 TEST(HexapodEvaluatorTest, AdaptationVariantScoresAFallAsZero) {
   EvalConfig config;
   config.variant = EvalConfig::Variant::kAdaptation;

@@ -97,6 +97,8 @@ void Telemetry::clear() {
   joint_torque_nm.clear();
   foot_contact.clear();
   foot_force_n.clear();
+  body_position_m.clear();
+  body_orientation.clear();
 }
 
 PlantFactory ode_plant_factory() {
@@ -154,7 +156,9 @@ TrialResult HexapodEvaluator::run(std::span<const double> params, Telemetry* tel
     controller.targets(HexapodController::sample_index(t), targets);
     plant.set_targets(targets);
     const sim::ContactFlags& flags = plant.flags();
-    if (flags.base_touched_ground) {
+    if (fell) {
+      // the outcome is already certain (stop_at_death = false: simulated on for the video)
+    } else if (flags.base_touched_ground) {
       fell = true;
       result.reason = "body touched the ground";
     } else if (flags.limbs_collided) {
@@ -164,7 +168,7 @@ TrialResult HexapodEvaluator::run(std::span<const double> params, Telemetry* tel
       fell = true;
       result.reason = fmt::format("body above {} m", config_.max_body_height_m);
     }
-    if (fell) {
+    if (fell && config_.stop_at_death) {
       break;  // the outcome is certain: stop the trial
     }
     if (index % config_.contact_sample_period_steps == 0) {
@@ -210,6 +214,17 @@ TrialResult HexapodEvaluator::run(std::span<const double> params, Telemetry* tel
       }
       telemetry->foot_contact.push_back(on_ground);
       telemetry->foot_force_n.push_back(force);
+      if (telemetry->record_body_poses) {
+        const int num_bodies = static_cast<int>(model_.bodies.size());
+        std::vector<Eigen::Vector3d> position(static_cast<std::size_t>(num_bodies));
+        std::vector<Eigen::Quaterniond> orientation(static_cast<std::size_t>(num_bodies));
+        for (int b = 0; b < num_bodies; ++b) {
+          position[static_cast<std::size_t>(b)] = plant.body_position(b);
+          orientation[static_cast<std::size_t>(b)] = plant.body_orientation(b);
+        }
+        telemetry->body_position_m.push_back(std::move(position));
+        telemetry->body_orientation.push_back(std::move(orientation));
+      }
     }
   }
 

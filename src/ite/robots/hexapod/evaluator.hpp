@@ -40,6 +40,11 @@ struct EvalConfig {
   /// fitness and duty factors are rounded to these steps (0 = no rounding)
   double fitness_rounding_m{0.01};
   double duty_rounding{0.01};
+  /// false: after a death rule fires (or the adaptation variant's fall) the trial is simulated
+  /// to its end anyway, for videos of what the robot does; the status and fitness are the same,
+  /// the duty factors count the whole trial
+
+  bool stop_at_death{true};
 
   /// @throws ite::ConfigError naming the field, value and expected range
   void validate() const;
@@ -70,7 +75,13 @@ struct Telemetry {
   /// per sample and leg: foot on the ground, and the ground reaction force on it (world frame)
   std::vector<std::array<bool, kNumLegs>> foot_contact;
   std::vector<std::array<Eigen::Vector3d, kNumLegs>> foot_force_n;
+  /// every body's pose per sample (RobotModel::bodies order), when `record_body_poses` is set
+  /// before the trial (for rendering)
+  bool record_body_poses{false};
+  std::vector<std::vector<Eigen::Vector3d>> body_position_m;
+  std::vector<std::vector<Eigen::Quaterniond>> body_orientation;
 
+  /// Empties the samples (keeps `record_body_poses`).
   void clear();
 };
 

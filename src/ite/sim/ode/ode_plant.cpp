@@ -171,6 +171,15 @@ class OdePlant final : public Plant {
     return to_eigen(dBodyGetAngularVel(bodies_[0]));
   }
 
+  Eigen::Vector3d body_position(int body_index) const override {
+    return to_eigen(dBodyGetPosition(bodies_.at(static_cast<std::size_t>(body_index))));
+  }
+
+  Eigen::Quaterniond body_orientation(int body_index) const override {
+    const dReal* q = dBodyGetQuaternion(bodies_.at(static_cast<std::size_t>(body_index)));
+    return {q[0], q[1], q[2], q[3]};
+  }
+
   const ContactFlags& flags() const override { return flags_; }
 
   bool foot_in_contact(int limb_index) const override {

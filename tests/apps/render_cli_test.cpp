@@ -1,0 +1,117 @@
+// End-to-end tests of `ite render`: short clips are valid MP4/GIF files with the frames the trial
+// needs, and bad input gets clear errors.
+#include "apps/cli_runner.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <iterator>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <unistd.h>
+
+namespace {
+
+using testing::HasSubstr;
+namespace fs = std::filesystem;
+using ite::test::CliRun;
+using ite::test::run_cli;
+
+fs::path scratch(const std::string& name) {
+  const fs::path p =
+      fs::temp_directory_path() / ("ite_render_test_" + std::to_string(getpid()) + "_" + name);
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+std::string head(const fs::path& p, std::size_t n) {
+  std::ifstream in(p, std::ios::binary);
+  std::string s(n, '\0');
+  in.read(s.data(), static_cast<std::streamsize>(n));
+  s.resize(static_cast<std::size_t>(in.gcount()));
+  return s;
+}
+
+/// What ffprobe (Debian's ffmpeg) finds in the file: "codec,width,height,frames".
+std::string probe(const fs::path& p) {
+  const std::string cmd = "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+                          "stream=codec_name,width,height,nb_read_frames -of csv=p=0 '" +
+                          p.string() + "'";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[256];
+  while (pipe != nullptr && std::fgets(buf, sizeof buf, pipe) != nullptr) {
+    out += buf;
+  }
+  if (pipe != nullptr) {
+    pclose(pipe);
+  }
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) {
+    out.pop_back();
+  }
+  return out;
+}
+
+int printed_frames(const std::string& out) {
+  std::smatch m;
+  const std::regex re("([0-9]+) frames ->");
+  return std::regex_search(out, m, re) ? std::stoi(m[1]) : -1;
+}
+
+TEST(RenderCliTest, ShortMp4ClipOfTheReferenceGait) {
+  const fs::path dir = scratch("mp4");
+  const fs::path out = dir / "gait.mp4";
+  const CliRun r = run_cli("render --reference --duration 0.6 --width 160 --height 120 --fps 20 "
+                           "--quiet --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(head(out, 8).substr(4, 4), "ftyp");  // an ISO media file
+  // 0.6 s of trial at 20 fps: frames at 0, 0.05, ..., up to the last sample (>= 0.6 s)
+  const int frames = printed_frames(r.out);
+  EXPECT_GE(frames, 13);
+  EXPECT_LE(frames, 14);
+  EXPECT_EQ(probe(out), "h264,160,120," + std::to_string(frames));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator{}), 1)
+      << "the video only, no temporary file left";
+  fs::remove_all(dir);
+}
+
+TEST(RenderCliTest, GifOfAMapEntryWithDamage) {
+  const fs::path dir = scratch("gif");
+  const fs::path out = dir / "entry.gif";
+  const std::string map = std::string(ITE_SOURCE_DATA_DIR) + "/maps/hexapod_duty";
+  const CliRun r = run_cli("render --map " + map + " --entry 0 --damage missing:1 --duration 0.3 "
+                           "--width 96 --height 72 --quiet --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(head(out, 6), "GIF89a");
+  EXPECT_THAT(probe(out), testing::StartsWith("gif,96,72,"));
+  fs::remove_all(dir);
+}
+
+TEST(RenderCliTest, BadInputsGiveClearErrors) {
+  const fs::path dir = scratch("errors");
+  CliRun r = run_cli("render --reference --out " + (dir / "gait.avi").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("gait.avi: expected a video file ending in .mp4 or .gif"));
+  r = run_cli("render --reference --params \"0.5\" --out x.mp4");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("exactly one of --reference, --params or --map"));
+  const std::string map = std::string(ITE_SOURCE_DATA_DIR) + "/maps/hexapod_duty";
+  r = run_cli("render --map " + map + " --entry 99999999 --out " + (dir / "x.mp4").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--entry 99999999: expected an entry index"));
+  r = run_cli("render --reference --width 161 --out " + (dir / "x.mp4").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("render.width = 161: expected an even number"));
+  r = run_cli("render --reference --out /nonexistent/dir/x.mp4");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("does not exist"));
+  EXPECT_TRUE(fs::is_empty(dir)) << "nothing written on errors";
+  fs::remove_all(dir);
+}
+
+}  // namespace
