@@ -49,47 +49,7 @@ struct AdaptOptions {
   std::string resume;
 };
 
-/// The 2015 simulated-adaptation experiments' measurement noise: each observation multiplied by
-/// a N(0.95, 0.1^2) factor; values outside [0, 2.5] m become 0.
-double paper_noise(double value, Rng& rng) {
-  const double noisy = value * (0.95 + 0.1 * rng.normal());
-  return (noisy < 0.0 || noisy > 2.5) ? 0.0 : noisy;
-}
 
-std::unique_ptr<adapt::Adapter> make_adapter(const AdaptOptions& opt, const adapt::Repertoire& rep,
-                                             int trials) {
-  const Rng rng = Rng::derive(opt.seed, 1);
-  if (opt.method == "ite") {
-    adapt::MboaConfig c;
-    c.max_trials = trials;
-    return std::make_unique<adapt::Mboa>(rep, c);
-  }
-  if (opt.method == "random") {
-    adapt::RandomSearchConfig c;
-    c.max_trials = trials;
-    return std::make_unique<adapt::RandomSearch>(rep, c, rng);
-  }
-  if (opt.method == "bo-noprior") {
-    adapt::MboaConfig c;
-    c.max_trials = trials;
-    return std::make_unique<adapt::BoNoPrior>(rep, c, rng);
-  }
-  if (opt.method == "bo-params") {
-    adapt::BoParamsConfig c;
-    c.max_trials = trials;
-    return std::make_unique<adapt::BoParams>(c, rng);
-  }
-  if (opt.method == "policy-gradient") {
-    adapt::PolicyGradientConfig c;
-    c.max_trials = trials;
-    const auto ref = hx::reference_gait();
-    return std::make_unique<adapt::PolicyGradient>(c, std::vector<double>(ref.begin(), ref.end()),
-                                                   rng);
-  }
-  throw ConfigError(fmt::format("--method '{}': expected ite, random, bo-noprior, bo-params or "
-                                "policy-gradient",
-                                opt.method));
-}
 
 std::string fmt_num(double x) { return std::isfinite(x) ? fmt::format("{:.3f}", x) : "-"; }
 
@@ -226,7 +186,7 @@ void run_adapt(const AdaptOptions& opt) {
     run_external(opt, repertoire, trials, map_path);
     return;
   }
-  std::unique_ptr<adapt::Adapter> adapter = make_adapter(opt, repertoire, trials);
+  std::unique_ptr<adapt::Adapter> adapter = make_adapter(opt.method, repertoire, trials, opt.seed);
 
   // the damaged robot, simulated as in the 2015 adaptation experiments
   const hx::Damage damage = hx::parse_damages(opt.damages);
@@ -321,6 +281,47 @@ void run_adapt(const AdaptOptions& opt) {
 }
 
 }  // namespace
+
+double paper_noise(double value, Rng& rng) {
+  const double noisy = value * (0.95 + 0.1 * rng.normal());
+  return (noisy < 0.0 || noisy > 2.5) ? 0.0 : noisy;
+}
+
+std::unique_ptr<adapt::Adapter> make_adapter(const std::string& method,
+                                             const adapt::Repertoire& rep, int trials,
+                                             std::uint64_t seed) {
+  const Rng rng = Rng::derive(seed, 1);
+  if (method == "ite") {
+    adapt::MboaConfig c;
+    c.max_trials = trials;
+    return std::make_unique<adapt::Mboa>(rep, c);
+  }
+  if (method == "random") {
+    adapt::RandomSearchConfig c;
+    c.max_trials = trials;
+    return std::make_unique<adapt::RandomSearch>(rep, c, rng);
+  }
+  if (method == "bo-noprior") {
+    adapt::MboaConfig c;
+    c.max_trials = trials;
+    return std::make_unique<adapt::BoNoPrior>(rep, c, rng);
+  }
+  if (method == "bo-params") {
+    adapt::BoParamsConfig c;
+    c.max_trials = trials;
+    return std::make_unique<adapt::BoParams>(c, rng);
+  }
+  if (method == "policy-gradient") {
+    adapt::PolicyGradientConfig c;
+    c.max_trials = trials;
+    const auto ref = hx::reference_gait();
+    return std::make_unique<adapt::PolicyGradient>(c, std::vector<double>(ref.begin(), ref.end()),
+                                                   rng);
+  }
+  throw ConfigError(fmt::format("--method '{}': expected ite, random, bo-noprior, bo-params or "
+                                "policy-gradient",
+                                method));
+}
 
 void add_adapt_command(CLI::App& app) {
   auto opt = std::make_shared<AdaptOptions>();

@@ -4,6 +4,12 @@
 #include <string>
 #include <vector>
 
+#include <cstdint>
+#include <memory>
+
+#include "ite/adapt/adapter.hpp"
+#include "ite/adapt/repertoire.hpp"
+#include "ite/core/rng.hpp"
 #include "ite/robots/hexapod/evaluator.hpp"
 
 #include "apps/ite/distributed.hpp"
@@ -18,6 +24,17 @@ namespace ite::app {
 /// The shipped hexapod map, the default of `ite adapt` and `ite plot adapt`:
 /// $ITE_DATA_DIR/maps/hexapod_duty when ITE_DATA_DIR is set, else the source tree's data/.
 [[nodiscard]] std::string default_map_path();
+
+/// The adapter of `ite adapt --method METHOD` (ite, random, bo-noprior, bo-params,
+/// policy-gradient) with a budget of `trials`, its randomness seeded from `seed`.
+/// @throws ite::ConfigError for an unknown method
+[[nodiscard]] std::unique_ptr<adapt::Adapter> make_adapter(const std::string& method,
+                                                           const adapt::Repertoire& repertoire,
+                                                           int trials, std::uint64_t seed);
+
+/// The 2015 simulated-adaptation experiments' measurement noise: the value multiplied by a
+/// N(0.95, 0.1^2) factor; values outside [0, 2.5] m become 0.
+[[nodiscard]] double paper_noise(double value, Rng& rng);
 
 /// A video of one hexapod trial (`ite render`, and the demo).
 struct RenderRequest {

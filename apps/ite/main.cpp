@@ -6,6 +6,7 @@
 
 #include "apps/ite/commands.hpp"
 #include "apps/ite/distributed.hpp"
+#include "apps/ite/hexapod_experiments.hpp"
 #include "ite/core/error.hpp"
 #include "ite/core/version.hpp"
 
@@ -20,6 +21,10 @@ int main(int argc, char** argv) {
   ite::app::add_map_command(app, dist);
   ite::app::add_adapt_command(app);
   ite::app::add_plot_command(app);
+  CLI::App* experiment = app.add_subcommand(
+      "experiment", "The paper's experiments: raw CSV, summary.json, figures and a report");
+  experiment->require_subcommand(1);
+  ite::app::add_hexapod_experiments(*experiment);
 #ifdef ITE_WITH_RENDER
   ite::app::add_render_command(app);
 #endif

@@ -16,6 +16,17 @@ def fail(message):
 
 def save(fig, out):
     """Saves a figure atomically (temp + rename); OUT's suffix chooses the format (.png, .svg, .pdf)."""
+    save_many(fig, [out])
+
+
+def save_many(fig, outs):
+    """Saves one figure to several files (formats by suffix), each atomically, then closes it."""
+    for out in outs:
+        _save_one(fig, out)
+    plt.close(fig)
+
+
+def _save_one(fig, out):
     ext = os.path.splitext(out)[1].lower()
     if ext not in (".png", ".svg", ".pdf"):
         fail(f"{out}: unknown figure format '{ext}' (expected .png, .svg or .pdf)")
@@ -23,7 +34,6 @@ def save(fig, out):
     os.makedirs(folder, exist_ok=True)
     tmp = os.path.join(folder, f".{os.path.basename(out)}.tmp{os.getpid()}{ext}")
     fig.savefig(tmp, dpi=150, bbox_inches="tight")
-    plt.close(fig)
     os.replace(tmp, out)
 
 

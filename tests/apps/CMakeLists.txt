@@ -18,3 +18,6 @@ if(ITE_WITH_RENDER)
   add_dependencies(render_cli_test ite)
   target_compile_definitions(render_cli_test PRIVATE ITE_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 endif()
+ite_add_test(NAME experiment_cli_test SOURCES experiment_cli_test.cpp
+             LIBS ite::core nlohmann_json::nlohmann_json LABELS integration)
+add_dependencies(experiment_cli_test ite)

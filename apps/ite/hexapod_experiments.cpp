@@ -1,0 +1,716 @@
+// `ite experiment damage|knockouts|slopes`: the paper's hexapod adaptation experiments (Cully et
+// al. 2015: Fig. 3, Extended Data Figs. 2 and 3) on the simulated robot, resumable, with raw CSV,
+// a summary, figures and a report that sets each result beside the paper's claim.
+#include "apps/ite/hexapod_experiments.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fmt/core.h>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "apps/ite/commands.hpp"
+#include "apps/ite/python_figures.hpp"
+#include "ite/adapt/repertoire.hpp"
+#include "ite/core/atomic_file.hpp"
+#include "ite/core/error.hpp"
+#include "ite/core/parallel.hpp"
+#include "ite/core/rng.hpp"
+#include "ite/core/statistics.hpp"
+#include "ite/io/map_io.hpp"
+#include "ite/robots/hexapod/damage.hpp"
+#include "ite/robots/hexapod/evaluator.hpp"
+#include "ite/robots/hexapod/model.hpp"
+
+namespace ite::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace hx = ite::robots::hexapod;
+using Json = nlohmann::ordered_json;
+
+struct Condition {
+  std::string name;   ///< short key (CSV, --only)
+  std::string label;  ///< for people
+  std::vector<std::string> damages;
+  double slope_deg{0.0};
+};
+
+/// What an experiment runs: conditions x methods x maps x replicates adaptations.
+struct Plan {
+  std::string name;
+  std::string scale;
+  std::vector<Condition> conditions;
+  std::vector<std::string> methods;
+  int replicates{1};
+  int budget{20};       ///< trials per adaptation
+  bool use_stop{true};  ///< M-BOA stops at its criterion (else every method runs the budget)
+  std::vector<int> checkpoints;  ///< report the performance after this many trials
+};
+
+struct Cell {
+  std::size_t condition{0};
+  std::size_t method{0};
+  std::size_t map_index{0};
+  int replicate{0};
+};
+
+struct CellResult {
+  std::string condition;
+  std::string method;
+  std::size_t map_index{0};
+  int replicate{0};
+  double slope_deg{0.0};
+  int trials{0};
+  bool stopped{false};
+  double best_observed{0.0};
+  double best_measured{0.0};  ///< what the best-observed controller really does (no noise)
+  double reference{0.0};      ///< the reference gait under the same condition
+  double compute_s{0.0};      ///< the adapter's own time (simulation excluded)
+  std::vector<double> curve;  ///< best_measured after each trial
+};
+
+std::string cell_key(const std::string& condition, const std::string& method,
+                     std::size_t map_index, int replicate) {
+  return fmt::format("{}|{}|{}|{}", condition, method, map_index, replicate);
+}
+
+std::vector<Condition> leg_removals() {
+  std::vector<Condition> c;
+  for (int leg = 0; leg < hx::kNumLegs; ++leg) {
+    c.push_back({fmt::format("leg{}", leg),
+                 fmt::format("leg {} removed{}", leg, leg == 3 ? " (C4)" : ""),
+                 {fmt::format("missing:{}", leg)}, 0.0});
+  }
+  return c;
+}
+
+Plan make_plan(const std::string& name, const std::string& scale) {
+  const bool paper = scale == "paper";
+  Plan p;
+  p.name = name;
+  p.scale = scale;
+  if (name == "damage") {
+    p.conditions = {{"C1", "C1: intact", {}, 0.0},
+                    {"C2", "C2: leg 5 shortened by half", {"shortened:5"}, 0.0},
+                    {"C3", "C3: leg 2 unpowered", {"unpowered:2"}, 0.0}};
+    for (const Condition& c : leg_removals()) {
+      p.conditions.push_back(c);
+    }
+    p.conditions.push_back({"C5", "C5: legs 1 and 4 removed", {"missing:1", "missing:4"}, 0.0});
+    p.conditions.push_back({"C6", "C6: leg 0 repaired", {"repaired:0"}, 0.0});
+    p.methods = {"ite"};
+    p.replicates = paper ? 10 : 3;
+    p.budget = 20;
+    p.use_stop = true;
+    p.checkpoints = {};
+  } else if (name == "knockouts") {
+    p.conditions = leg_removals();
+    p.methods = {"ite", "random", "bo-noprior", "bo-params", "policy-gradient"};
+    p.replicates = paper ? 10 : 1;
+    p.budget = 150;
+    p.use_stop = false;
+    p.checkpoints = {17, 150};
+  } else if (name == "slopes") {
+    std::vector<Condition> base = {{"intact", "intact", {}, 0.0}};
+    for (const Condition& c : leg_removals()) {
+      base.push_back(c);
+    }
+    const std::vector<double> slopes =
+        paper ? std::vector<double>{-20, -15, -10, -5, 0, 5, 10, 15, 20}
+              : std::vector<double>{-20, -10, 0, 10, 20};
+    for (double s : slopes) {
+      for (const Condition& c : base) {
+        p.conditions.push_back({fmt::format("{}@{:+g}", c.name, s),
+                                fmt::format("{}, slope {:+g} deg", c.label, s), c.damages, s});
+      }
+    }
+    p.methods = {"ite"};
+    p.replicates = paper ? 10 : 1;
+    p.budget = 20;
+    p.use_stop = true;
+  } else {
+    throw ConfigError(fmt::format("ite experiment {}: unknown experiment", name));
+  }
+  return p;
+}
+
+// ---- raw results on disk -----------------------------------------------------------------------
+
+constexpr const char* kRawHeader =
+    "condition,method,map,replicate,slope_deg,trials,stopped,best_observed,best_measured,"
+    "reference,compute_s,curve\n";
+
+std::string raw_row(const CellResult& r) {
+  std::string curve;
+  for (std::size_t k = 0; k < r.curve.size(); ++k) {
+    curve += fmt::format("{}{:.4f}", k > 0 ? ";" : "", r.curve[k]);
+  }
+  return fmt::format("{},{},{},{},{},{},{},{:.6f},{:.6f},{:.6f},{:.6f},{}\n", r.condition,
+                     r.method, r.map_index, r.replicate, r.slope_deg, r.trials, r.stopped ? 1 : 0,
+                     r.best_observed, r.best_measured, r.reference, r.compute_s, curve);
+}
+
+std::vector<CellResult> read_raw(const fs::path& path) {
+  std::vector<CellResult> rows;
+  std::ifstream in(path);
+  if (!in) {
+    return rows;
+  }
+  std::string line;
+  std::getline(in, line);
+  if (line + "\n" != kRawHeader) {
+    throw ConfigError(fmt::format("{}: not the raw results of ite experiment (header '{}')",
+                                  path.string(), line));
+  }
+  int line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty()) {
+      continue;
+    }
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string v; std::getline(ss, v, ',');) {
+      f.push_back(v);
+    }
+    if (line.back() == ',') {
+      f.emplace_back();
+    }
+    if (f.size() != 12) {
+      throw ConfigError(fmt::format("{}:{}: {} fields, expected 12 (a damaged file? delete it to "
+                                    "start over)",
+                                    path.string(), line_no, f.size()));
+    }
+    try {
+      CellResult r;
+      r.condition = f[0];
+      r.method = f[1];
+      r.map_index = std::stoul(f[2]);
+      r.replicate = std::stoi(f[3]);
+      r.slope_deg = std::stod(f[4]);
+      r.trials = std::stoi(f[5]);
+      r.stopped = f[6] == "1";
+      r.best_observed = std::stod(f[7]);
+      r.best_measured = std::stod(f[8]);
+      r.reference = std::stod(f[9]);
+      r.compute_s = std::stod(f[10]);
+      std::stringstream cs(f[11]);
+      for (std::string v; std::getline(cs, v, ';');) {
+        r.curve.push_back(std::stod(v));
+      }
+      rows.push_back(std::move(r));
+    } catch (const std::exception&) {
+      throw ConfigError(fmt::format("{}:{}: a value is not a number ('{}')", path.string(),
+                                    line_no, line));
+    }
+  }
+  return rows;
+}
+
+// ---- one adaptation ----------------------------------------------------------------------------
+
+CellResult run_cell(const Plan& plan, const Cell& cell, const adapt::Repertoire& repertoire,
+                    std::uint64_t seed, double reference) {
+  const Condition& cond = plan.conditions[cell.condition];
+  const std::string& method = plan.methods[cell.method];
+  const sim::RobotModel model =
+      hx::build_model(hx::HexapodParams{}, hx::parse_damages(cond.damages));
+  sim::WorldConfig world;
+  world.slope_rad = slope_flag_rad(cond.slope_deg);
+  hx::EvalConfig config;
+  config.variant = hx::EvalConfig::Variant::kAdaptation;
+  hx::HexapodEvaluator robot(model, world, config);
+  std::unique_ptr<adapt::Adapter> adapter = make_adapter(method, repertoire, plan.budget, seed);
+  Rng noise = Rng::derive(seed, 2);
+  CellResult r;
+  r.condition = cond.name;
+  r.method = method;
+  r.map_index = cell.map_index;
+  r.replicate = cell.replicate;
+  r.slope_deg = cond.slope_deg;
+  r.reference = reference;
+  std::vector<double> measured;
+  double compute = 0.0;
+  double best_obs = -1e300;
+  double best_true = 0.0;
+  while (adapter->num_trials() < plan.budget && !(plan.use_stop && adapter->should_stop())) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const adapt::Proposal p = adapter->propose();
+    compute += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const hx::TrialResult t = robot.run(p.genome);
+    const double m = t.status == hx::TrialResult::Status::kInvalid ? 0.0 : t.fitness_m;
+    const double observed = paper_noise(m, noise);
+    const auto t1 = std::chrono::steady_clock::now();
+    adapter->observe(observed);
+    compute += std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    if (observed > best_obs) {  // the controller the method would keep
+      best_obs = observed;
+      best_true = m;
+    }
+    r.curve.push_back(best_true);
+  }
+  r.trials = adapter->num_trials();
+  r.stopped = adapter->result().stop_reason == adapt::StopReason::kCriterionMet;
+  r.best_observed = best_obs;
+  r.best_measured = best_true;
+  r.compute_s = compute;
+  return r;
+}
+
+// ---- summaries ---------------------------------------------------------------------------------
+
+struct Quartiles {
+  double q25{0.0};
+  double median{0.0};
+  double q75{0.0};
+};
+
+Quartiles quartiles(const std::vector<double>& v) {
+  return {quantile(v, 0.25), quantile(v, 0.5), quantile(v, 0.75)};
+}
+
+Json quartiles_json(const Quartiles& q) {
+  Json j;
+  j["median"] = q.median;
+  j["q25"] = q.q25;
+  j["q75"] = q.q75;
+  return j;
+}
+
+double after(const CellResult& r, int trials) {
+  if (r.curve.empty()) {
+    return 0.0;
+  }
+  return r.curve[static_cast<std::size_t>(std::min<int>(trials, static_cast<int>(r.curve.size())) - 1)];
+}
+
+Json summarise(const Plan& plan, const std::vector<CellResult>& rows,
+               const std::vector<std::string>& map_paths, std::string& summary_csv) {
+  Json s;
+  s["experiment"] = plan.name;
+  s["scale"] = plan.scale;
+  s["maps"] = map_paths;
+  s["replicates"] = plan.replicates;
+  s["budget"] = plan.budget;
+  s["stop_criterion"] = plan.use_stop;
+  s["adaptations"] = rows.size();
+  Json conditions = Json::array();
+  summary_csv = "condition,label,slope_deg,method,n,median_trials,q25_trials,q75_trials,"
+                "median_performance,q25_performance,q75_performance,reference,beats_reference,"
+                "median_adaptation_time_s\n";
+  for (const Condition& c : plan.conditions) {
+    Json jc;
+    jc["condition"] = c.name;
+    jc["label"] = c.label;
+    jc["slope_deg"] = c.slope_deg;
+    Json methods;
+    for (const std::string& m : plan.methods) {
+      std::vector<double> trials;
+      std::vector<double> perf;
+      std::vector<double> time_s;
+      double reference = 0.0;
+      int beats = 0;
+      std::map<int, std::vector<double>> at;
+      for (const CellResult& r : rows) {
+        if (r.condition != c.name || r.method != m) {
+          continue;
+        }
+        trials.push_back(r.trials);
+        perf.push_back(r.best_measured);
+        time_s.push_back(r.trials * 5.0 + r.compute_s);
+        reference = r.reference;
+        beats += r.best_measured > r.reference ? 1 : 0;
+        for (int k : plan.checkpoints) {
+          at[k].push_back(after(r, k));
+        }
+      }
+      if (trials.empty()) {
+        continue;
+      }
+      Json jm;
+      jm["n"] = trials.size();
+      jm["trials"] = quartiles_json(quartiles(trials));
+      jm["performance"] = quartiles_json(quartiles(perf));
+      jm["speed_m_s"] = median(perf) / 5.0;
+      jm["adaptation_time_s"] = median(time_s);
+      jm["reference"] = reference;
+      jm["beats_reference"] = beats;
+      for (int k : plan.checkpoints) {
+        jm[fmt::format("after_{}", k)] = quartiles_json(quartiles(at[k]));
+      }
+      methods[m] = jm;
+      const Quartiles qt = quartiles(trials);
+      const Quartiles qp = quartiles(perf);
+      summary_csv += fmt::format("{},\"{}\",{},{},{},{},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{},{:.1f}\n",
+                                 c.name, c.label, c.slope_deg, m, trials.size(), qt.median, qt.q25,
+                                 qt.q75, qp.median, qp.q25, qp.q75, reference, beats,
+                                 median(time_s));
+    }
+    jc["methods"] = methods;
+    conditions.push_back(jc);
+  }
+  s["conditions"] = conditions;
+
+  // pooled over conditions, per method (the knock-outs figure)
+  if (!plan.checkpoints.empty()) {
+    Json pooled;
+    std::map<std::string, std::map<int, std::vector<double>>> at;
+    for (const CellResult& r : rows) {
+      for (int k : plan.checkpoints) {
+        at[r.method][k].push_back(after(r, k));
+      }
+    }
+    for (const std::string& m : plan.methods) {
+      if (at[m].empty()) {
+        continue;
+      }
+      Json jm;
+      for (int k : plan.checkpoints) {
+        const Quartiles q = quartiles(at[m][k]);
+        jm[fmt::format("median_after_{}", k)] = q.median;
+        jm[fmt::format("q25_after_{}", k)] = q.q25;
+        jm[fmt::format("q75_after_{}", k)] = q.q75;
+        if (m != "ite" && !at["ite"].empty()) {
+          const RankSumResult w = rank_sum_test(at["ite"][k], at[m][k]);
+          jm[fmt::format("p_vs_ite_after_{}", k)] = w.p_value;
+        }
+      }
+      jm["n"] = at[m][plan.checkpoints.front()].size();
+      pooled[m] = jm;
+    }
+    s["methods"] = pooled;
+  }
+  return s;
+}
+
+/// Each of the paper's claims for this experiment, with ours beside it.
+Json claims(const Plan& plan, const Json& s) {
+  Json out = Json::array();
+  auto add = [&](const std::string& claim, const std::string& ours, bool agrees) {
+    Json c;
+    c["paper"] = claim;
+    c["ours"] = ours;
+    c["agrees"] = agrees;
+    out.push_back(c);
+  };
+  if (plan.name == "damage" || plan.name == "slopes") {
+    int beaten = 0;
+    int total = 0;
+    int quick = 0;
+    double worst_trials = 0.0;
+    std::string missed;
+    for (const Json& c : s["conditions"]) {
+      if (!c["methods"].contains("ite")) {
+        continue;
+      }
+      const Json& m = c["methods"]["ite"];
+      ++total;
+      const bool beats = m["performance"]["median"].get<double>() > m["reference"].get<double>();
+      beaten += beats ? 1 : 0;
+      if (!beats) {
+        missed += fmt::format("{}{}", missed.empty() ? "" : ", ", c["label"].get<std::string>());
+      }
+      const double t = m["trials"]["median"].get<double>();
+      quick += t <= 15.0 ? 1 : 0;
+      worst_trials = std::max(worst_trials, t);
+    }
+    add("IT&E finds a compensatory behaviour in about 10-15 trials or fewer",
+        fmt::format("median trials <= 15 under {} of {} conditions (largest median {:g})", quick,
+                    total, worst_trials),
+        quick == total);
+    add(plan.name == "damage"
+            ? "the gaits found beat the reference gait under every condition, intact included (Fig. 3)"
+            : "IT&E beats the reference gait on every slope, intact and damaged (ED Fig. 3)",
+        fmt::format("median IT&E performance above the reference gait's under {} of {} "
+                    "conditions{}",
+                    beaten, total, missed.empty() ? "" : " (not: " + missed + ")"),
+        beaten == total);
+  }
+  if (plan.name == "knockouts") {
+    const Json& methods = s["methods"];
+    for (int k : plan.checkpoints) {
+      if (!methods.contains("ite")) {
+        break;
+      }
+      const double ite = methods["ite"][fmt::format("median_after_{}", k)].get<double>();
+      for (const auto& [name, m] : methods.items()) {
+        if (name == "ite") {
+          continue;
+        }
+        const double other = m[fmt::format("median_after_{}", k)].get<double>();
+        const double p = m[fmt::format("p_vs_ite_after_{}", k)].get<double>();
+        add(fmt::format("after {} trials, IT&E performs better than {} (ED Fig. 2; p < 0.05)", k,
+                        name),
+            fmt::format("median {:.2f} m vs {:.2f} m, Wilcoxon rank-sum p = {:.3g} (n = {})", ite,
+                        other, p, m["n"].get<int>()),
+            ite > other && p < 0.05);
+      }
+    }
+  }
+  return out;
+}
+
+// ---- the command -------------------------------------------------------------------------------
+
+void run_experiment(const std::string& name, const HexapodExperimentOptions& opt) {
+  if (opt.scale != "small" && opt.scale != "paper") {
+    throw ConfigError(fmt::format("--scale '{}': expected 'small' or 'paper'", opt.scale));
+  }
+  Plan plan = make_plan(name, opt.scale);
+  if (opt.replicates > 0) {
+    plan.replicates = opt.replicates;
+  }
+  if (opt.trials > 0) {
+    plan.budget = opt.trials;  // "after 150 trials" then means after the whole, smaller budget
+  }
+  if (!opt.only.empty()) {
+    for (const std::string& key : opt.only) {
+      const bool found = std::any_of(plan.conditions.begin(), plan.conditions.end(),
+                                     [&](const Condition& c) { return c.name == key; });
+      if (!found) {
+        std::string names;
+        for (const Condition& c : plan.conditions) {
+          names += fmt::format("{}{}", names.empty() ? "" : ", ", c.name);
+        }
+        throw ConfigError(fmt::format("--only {}: not a condition of {} (expected one of {})",
+                                      key, name, names));
+      }
+    }
+    std::vector<Condition> kept;  // in the plan's order
+    for (const Condition& c : plan.conditions) {
+      if (std::find(opt.only.begin(), opt.only.end(), c.name) != opt.only.end()) {
+        kept.push_back(c);
+      }
+    }
+    plan.conditions = kept;
+  }
+  if (!opt.methods.empty()) {
+    for (const std::string& m : opt.methods) {
+      if (std::find(plan.methods.begin(), plan.methods.end(), m) == plan.methods.end()) {
+        throw ConfigError(fmt::format("--method {}: not a method of ite experiment {}", m, name));
+      }
+    }
+    plan.methods = opt.methods;
+  }
+  std::vector<std::string> map_paths = opt.maps;
+  if (map_paths.empty()) {
+    map_paths.push_back(default_map_path());
+  }
+  std::vector<io::MapFile> maps;
+  std::vector<adapt::Repertoire> repertoires;
+  for (const std::string& p : map_paths) {
+    maps.push_back(io::read_map(p));
+    if (maps.back().info.robot != "hexapod" || maps.back().elites.empty()) {
+      throw ConfigError(fmt::format("--map {}: expected a non-empty hexapod map", p));
+    }
+  }
+  for (const io::MapFile& m : maps) {
+    repertoires.push_back(adapt::Repertoire::from_elites(m.elites));
+  }
+  const fs::path dir = opt.out.empty() ? fs::path("experiments") / name : fs::path(opt.out);
+  fs::create_directories(dir);
+
+  // the settings of the run: a restart must use the same ones
+  Json settings;
+  settings["experiment"] = name;
+  settings["scale"] = opt.scale;
+  settings["seed"] = opt.seed;
+  settings["replicates"] = plan.replicates;
+  settings["budget"] = plan.budget;
+  Json conds = Json::array();
+  for (const Condition& c : plan.conditions) {
+    conds.push_back(c.name);
+  }
+  settings["conditions"] = conds;
+  settings["methods"] = plan.methods;
+  Json fps = Json::array();
+  for (const adapt::Repertoire& r : repertoires) {
+    fps.push_back(fmt::format("{:016x}", r.fingerprint()));
+  }
+  settings["map_fingerprints"] = fps;
+  const fs::path settings_path = dir / "settings.json";
+  if (fs::exists(settings_path)) {
+    std::ifstream in(settings_path);
+    Json old;
+    try {
+      old = Json::parse(in);
+    } catch (const std::exception& e) {
+      throw ConfigError(fmt::format("{}: not JSON ({})", settings_path.string(), e.what()));
+    }
+    if (old != settings) {
+      throw ConfigError(fmt::format("{} holds a run of other settings ({}); use another --out or "
+                                    "delete the folder",
+                                    dir.string(), old.dump()));
+    }
+  } else {
+    write_file_atomically(settings_path, settings.dump(2) + "\n");
+  }
+
+  // the work, and what a previous run already did
+  std::vector<Cell> cells;
+  for (std::size_t c = 0; c < plan.conditions.size(); ++c) {
+    for (std::size_t m = 0; m < plan.methods.size(); ++m) {
+      for (std::size_t k = 0; k < maps.size(); ++k) {
+        for (int r = 0; r < plan.replicates; ++r) {
+          cells.push_back({c, m, k, r});
+        }
+      }
+    }
+  }
+  const fs::path raw_path = dir / "raw.csv";
+  std::vector<CellResult> done_rows = read_raw(raw_path);
+  std::set<std::string> done;
+  for (const CellResult& r : done_rows) {
+    done.insert(cell_key(r.condition, r.method, r.map_index, r.replicate));
+  }
+  std::vector<std::size_t> pending;
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    const Cell& c = cells[i];
+    if (done.count(cell_key(plan.conditions[c.condition].name, plan.methods[c.method],
+                            c.map_index, c.replicate)) == 0) {
+      pending.push_back(i);
+    }
+  }
+  if (!opt.quiet) {
+    fmt::print(stderr, "ite experiment {} ({} scale): {} conditions x {} methods x {} maps x {} "
+               "replicates = {} adaptations of up to {} trials; {} already done in {}\n",
+               name, opt.scale, plan.conditions.size(), plan.methods.size(), maps.size(),
+               plan.replicates, cells.size(), plan.budget, cells.size() - pending.size(),
+               dir.string());
+  }
+
+  // the reference gait under each condition (deterministic, once)
+  std::vector<double> reference(plan.conditions.size(), 0.0);
+  parallel_for_each_index(
+      plan.conditions.size(), opt.threads, [] { return std::make_unique<int>(0); },
+      [&](int&, std::size_t c) {
+        const sim::RobotModel model = hx::build_model(
+            hx::HexapodParams{}, hx::parse_damages(plan.conditions[c].damages));
+        sim::WorldConfig world;
+        world.slope_rad = slope_flag_rad(plan.conditions[c].slope_deg);
+        hx::EvalConfig config;
+        config.variant = hx::EvalConfig::Variant::kAdaptation;
+        hx::HexapodEvaluator robot(model, world, config);
+        reference[c] = robot.run(hx::reference_gait()).fitness_m;
+      });
+
+  std::mutex mutex;
+  std::vector<CellResult> rows = done_rows;
+  const auto start = std::chrono::steady_clock::now();
+  std::size_t finished = 0;
+  auto write_raw = [&] {
+    // in plan order, so the file does not depend on the thread count or the restarts
+    std::map<std::string, std::size_t> order;
+    for (std::size_t i = 0; i < cells.size(); ++i) {
+      const Cell& c = cells[i];
+      order[cell_key(plan.conditions[c.condition].name, plan.methods[c.method], c.map_index,
+                     c.replicate)] = i;
+    }
+    std::vector<const CellResult*> sorted;
+    for (const CellResult& r : rows) {
+      sorted.push_back(&r);
+    }
+    std::sort(sorted.begin(), sorted.end(), [&](const CellResult* a, const CellResult* b) {
+      return order[cell_key(a->condition, a->method, a->map_index, a->replicate)] <
+             order[cell_key(b->condition, b->method, b->map_index, b->replicate)];
+    });
+    std::string text = kRawHeader;
+    for (const CellResult* r : sorted) {
+      text += raw_row(*r);
+    }
+    write_file_atomically(raw_path, text);
+  };
+  parallel_for_each_index(
+      pending.size(), opt.threads, [] { return std::make_unique<int>(0); },
+      [&](int&, std::size_t i) {
+        const std::size_t index = pending[i];
+        const Cell& c = cells[index];
+        // a stream per cell of the full plan: the same adaptation whatever ran before
+        const std::uint64_t seed = Rng::derive(opt.seed, 1000 + index).uniform_int(1ULL << 62);
+        CellResult r = run_cell(plan, c, repertoires[c.map_index], seed, reference[c.condition]);
+        const std::lock_guard<std::mutex> lock(mutex);
+        rows.push_back(std::move(r));
+        write_raw();  // after every adaptation: an interrupted run loses nothing finished
+        ++finished;
+        if (!opt.quiet) {
+          const double elapsed =
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+          const double eta = elapsed / static_cast<double>(finished) *
+                             static_cast<double>(pending.size() - finished);
+          const CellResult& last = rows.back();
+          fmt::print(stderr, "  [{:>4}/{}] {:<14} {:<16} map {} rep {}: {:>3} trials, best "
+                     "{:.2f} m (reference {:.2f}) | {:.0f} s elapsed, ETA {:.0f} s\n",
+                     finished, pending.size(), last.condition, last.method, last.map_index,
+                     last.replicate, last.trials, last.best_measured, last.reference, elapsed,
+                     eta);
+        }
+      });
+  if (pending.empty() && rows.empty()) {
+    throw ConfigError("ite experiment: nothing to run");
+  }
+  write_raw();
+
+  std::string summary_csv;
+  Json summary = summarise(plan, rows, map_paths, summary_csv);
+  summary["claims"] = claims(plan, summary);
+  write_file_atomically(dir / "summary.csv", summary_csv);
+  write_file_atomically(dir / "summary.json", summary.dump(2) + "\n");
+  run_figure_script("experiment.py", {"--dir", dir.string()});
+  if (opt.json) {
+    fmt::print("{}\n", summary.dump());
+  } else {
+    fmt::print("ite experiment {}: {} adaptations; results, figures and report in {}/ "
+               "(report.md, report.html)\n",
+               name, rows.size(), dir.string());
+    for (const Json& c : summary["claims"]) {
+      fmt::print("  [{}] {}: {}\n", c["agrees"].get<bool>() ? "agrees" : "differs",
+                 c["paper"].get<std::string>(), c["ours"].get<std::string>());
+    }
+  }
+}
+
+}  // namespace
+
+void add_hexapod_experiments(CLI::App& experiment) {
+  const std::vector<std::pair<const char*, const char*>> kinds = {
+      {"damage", "C1-C6 analogues and the six leg removals: trials, time, speed vs the "
+                 "reference gait (Fig. 3)"},
+      {"knockouts", "IT&E vs random, bo-noprior, bo-params, policy-gradient after 17 and 150 "
+                    "trials on the six leg removals (Extended Data Fig. 2)"},
+      {"slopes", "-20..+20 degree slopes, intact and each leg removed, IT&E vs the reference "
+                 "gait (Extended Data Fig. 3)"}};
+  for (const auto& [name, help] : kinds) {
+    auto opt = std::make_shared<HexapodExperimentOptions>();
+    CLI::App* cmd = experiment.add_subcommand(name, help);
+    cmd->add_option("--scale", opt->scale, "small (minutes) or paper (the paper's counts)")
+        ->capture_default_str();
+    cmd->add_option("--out", opt->out, "output folder (default experiments/NAME); a restart "
+                                       "skips the adaptations already done");
+    cmd->add_option("--threads", opt->threads, "threads (default: all cores)");
+    cmd->add_option("--map", opt->maps, "map(s) to adapt with (repeatable; default: the shipped "
+                                        "map; the paper used 8 per setting)");
+    cmd->add_option("--replicates", opt->replicates, "replicates per condition and map "
+                                                     "(default: by scale)");
+    cmd->add_option("--trials", opt->trials, "trial budget (default: 20, knockouts 150)");
+    cmd->add_option("--only", opt->only, "run only these conditions (repeatable)");
+    cmd->add_option("--method", opt->methods, "run only these methods (repeatable)");
+    cmd->add_option("--seed", opt->seed, "seed of the whole experiment")->capture_default_str();
+    cmd->add_flag("--json", opt->json, "print summary.json on stdout");
+    cmd->add_flag("--quiet", opt->quiet, "no progress on stderr");
+    const std::string n = name;
+    cmd->callback([n, opt] { run_experiment(n, *opt); });
+  }
+}
+
+}  // namespace ite::app

@@ -1,0 +1,28 @@
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace ite::app {
+
+/// Flags of `ite experiment damage|knockouts|slopes`.
+struct HexapodExperimentOptions {
+  std::string scale{"small"};
+  std::string out;
+  int threads{0};
+  std::vector<std::string> maps;
+  int replicates{0};  ///< 0: by scale
+  int trials{0};      ///< 0: by experiment
+  std::vector<std::string> only;
+  std::vector<std::string> methods;
+  std::uint64_t seed{1};
+  bool json{false};
+  bool quiet{false};
+};
+
+/// Adds the hexapod experiments (damage, knockouts, slopes) under `ite experiment`.
+void add_hexapod_experiments(CLI::App& experiment);
+
+}  // namespace ite::app
