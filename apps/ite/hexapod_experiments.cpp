@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <filesystem>
 #include <fmt/core.h>
@@ -56,6 +57,10 @@ struct Plan {
   int budget{20};       ///< trials per adaptation
   bool use_stop{true};  ///< M-BOA stops at its criterion (else every method runs the budget)
   std::vector<int> checkpoints;  ///< report the performance after this many trials
+  /// descriptors: the "methods" are descriptors, each adapted with M-BOA over its own map
+  bool methods_are_descriptors{false};
+  std::uint64_t map_evaluations{0};  ///< descriptors: each map's budget
+  std::string baseline{"ite"};       ///< the method the others are tested against
 };
 
 struct Cell {
@@ -139,6 +144,18 @@ Plan make_plan(const std::string& name, const std::string& scale) {
     p.replicates = paper ? 10 : 1;
     p.budget = 20;
     p.use_stop = true;
+  } else if (name == "descriptors") {
+    p.conditions = leg_removals();
+    p.methods = {"duty",       "orientation",  "displacement", "energy_total",
+                 "energy_relative", "deviation", "grf_total",  "grf_relative",
+                 "leg_pitch",  "leg_roll",     "leg_yaw",      "random:1"};
+    p.methods_are_descriptors = true;
+    p.baseline = "duty";
+    p.replicates = paper ? 10 : 1;
+    p.budget = 150;
+    p.use_stop = false;
+    p.checkpoints = {17, 150};
+    p.map_evaluations = paper ? 200000 : 600;
   } else {
     throw ConfigError(fmt::format("ite experiment {}: unknown experiment", name));
   }
@@ -231,7 +248,8 @@ CellResult run_cell(const Plan& plan, const Cell& cell, const adapt::Repertoire&
   hx::EvalConfig config;
   config.variant = hx::EvalConfig::Variant::kAdaptation;
   hx::HexapodEvaluator robot(model, world, config);
-  std::unique_ptr<adapt::Adapter> adapter = make_adapter(method, repertoire, plan.budget, seed);
+  std::unique_ptr<adapt::Adapter> adapter =
+      make_adapter(plan.methods_are_descriptors ? "ite" : method, repertoire, plan.budget, seed);
   Rng noise = Rng::derive(seed, 2);
   CellResult r;
   r.condition = cond.name;
@@ -381,15 +399,26 @@ Json summarise(const Plan& plan, const std::vector<CellResult>& rows,
         jm[fmt::format("median_after_{}", k)] = q.median;
         jm[fmt::format("q25_after_{}", k)] = q.q25;
         jm[fmt::format("q75_after_{}", k)] = q.q75;
-        if (m != "ite" && !at["ite"].empty()) {
-          const RankSumResult w = rank_sum_test(at["ite"][k], at[m][k]);
-          jm[fmt::format("p_vs_ite_after_{}", k)] = w.p_value;
+        if (m != plan.baseline && !at[plan.baseline].empty()) {
+          const RankSumResult w = rank_sum_test(at[plan.baseline][k], at[m][k]);
+          jm[fmt::format("p_vs_{}_after_{}", plan.baseline, k)] = w.p_value;
         }
       }
       jm["n"] = at[m][plan.checkpoints.front()].size();
       pooled[m] = jm;
     }
+    // the reference gait, pooled the same way (one value per condition and replicate)
+    std::vector<double> ref;
+    for (const CellResult& r : rows) {
+      if (r.method == plan.methods.front()) {
+        ref.push_back(r.reference);
+      }
+    }
+    if (!ref.empty()) {
+      s["reference_median"] = median(ref);
+    }
     s["methods"] = pooled;
+    s["baseline"] = plan.baseline;
   }
   return s;
 }
@@ -437,6 +466,28 @@ Json claims(const Plan& plan, const Json& s) {
                     beaten, total, missed.empty() ? "" : " (not: " + missed + ")"),
         beaten == total);
   }
+  if (plan.name == "descriptors" && s.contains("methods")) {
+    const double ref = s.value("reference_median", 0.0);
+    int above = 0;
+    int total = 0;
+    std::string below;
+    const int last = plan.checkpoints.back();
+    for (const auto& [name, m] : s["methods"].items()) {
+      ++total;
+      const double v = m[fmt::format("median_after_{}", last)].get<double>();
+      if (v > ref) {
+        ++above;
+      } else {
+        below += fmt::format("{}{}", below.empty() ? "" : ", ", name);
+      }
+    }
+    add(fmt::format("IT&E adapts with every alternative descriptor (ED Fig. 4): after {} trials "
+                    "the gaits found beat the reference gait",
+                    last),
+        fmt::format("median above the reference gait's ({:.2f} m) with {} of {} descriptors{}",
+                    ref, above, total, below.empty() ? "" : " (not: " + below + ")"),
+        above == total);
+  }
   if (plan.name == "knockouts") {
     const Json& methods = s["methods"];
     for (int k : plan.checkpoints) {
@@ -462,6 +513,48 @@ Json claims(const Plan& plan, const Json& s) {
 }
 
 // ---- the command -------------------------------------------------------------------------------
+
+std::string sanitized(const std::string& name) {
+  std::string s = name;
+  std::replace(s.begin(), s.end(), ':', '_');
+  return s;
+}
+
+/// Builds (or resumes, or leaves as it is when complete) the map of one descriptor with this
+/// very program: `ite map --descriptor NAME --evals N --out DIR` in a child process.
+void build_descriptor_map(const std::string& descriptor, const fs::path& dir,
+                          std::uint64_t evaluations, const HexapodExperimentOptions& opt) {
+  if (fs::exists(dir / "map.toml")) {
+    const io::MapFile m = io::read_map(dir);
+    if (m.info.descriptor != descriptor) {
+      throw ConfigError(fmt::format("{}: a map of descriptor '{}', expected '{}'", dir.string(),
+                                    m.info.descriptor, descriptor));
+    }
+    if (m.info.num_evaluations >= evaluations) {
+      return;
+    }
+  }
+  const std::string self = fs::read_symlink("/proc/self/exe").string();
+  std::string cmd;
+  if (fs::exists(dir / "map.toml")) {
+    cmd = fmt::format("'{}' map --resume '{}' --evals {} --threads {} --quiet", self,
+                      dir.string(), evaluations, opt.threads);
+  } else {
+    cmd = fmt::format("'{}' map --descriptor '{}' --evals {} --threads {} --seed {} --out '{}' "
+                      "--quiet",
+                      self, descriptor, evaluations, opt.threads, opt.seed, dir.string());
+  }
+  if (!opt.quiet) {
+    fmt::print(stderr, "  building the {} map ({} evaluations) in {}\n", descriptor, evaluations,
+               dir.string());
+  }
+  const int status = std::system(cmd.c_str());
+  if (status != 0) {
+    throw IoError(fmt::format("building the {} map in {} failed (exit status {}; its message is "
+                              "above)",
+                              descriptor, dir.string(), status));
+  }
+}
 
 void run_experiment(const std::string& name, const HexapodExperimentOptions& opt) {
   if (opt.scale != "small" && opt.scale != "paper") {
@@ -515,11 +608,25 @@ void run_experiment(const std::string& name, const HexapodExperimentOptions& opt
       throw ConfigError(fmt::format("--map {}: expected a non-empty hexapod map", p));
     }
   }
+  const fs::path dir = opt.out.empty() ? fs::path("experiments") / name : fs::path(opt.out);
+  fs::create_directories(dir);
+  if (plan.methods_are_descriptors) {
+    // one map per descriptor, built (or resumed) by `ite map` itself in DIR/maps/NAME
+    if (opt.map_evals > 0) {
+      plan.map_evaluations = opt.map_evals;
+    }
+    maps.clear();
+    map_paths.clear();
+    for (const std::string& d : plan.methods) {
+      const fs::path md = dir / "maps" / sanitized(d);
+      build_descriptor_map(d, md, plan.map_evaluations, opt);
+      maps.push_back(io::read_map(md));
+      map_paths.push_back(md.string());
+    }
+  }
   for (const io::MapFile& m : maps) {
     repertoires.push_back(adapt::Repertoire::from_elites(m.elites));
   }
-  const fs::path dir = opt.out.empty() ? fs::path("experiments") / name : fs::path(opt.out);
-  fs::create_directories(dir);
 
   // the settings of the run: a restart must use the same ones
   Json settings;
@@ -534,6 +641,9 @@ void run_experiment(const std::string& name, const HexapodExperimentOptions& opt
   }
   settings["conditions"] = conds;
   settings["methods"] = plan.methods;
+  if (plan.methods_are_descriptors) {
+    settings["map_evaluations"] = plan.map_evaluations;
+  }
   Json fps = Json::array();
   for (const adapt::Repertoire& r : repertoires) {
     fps.push_back(fmt::format("{:016x}", r.fingerprint()));
@@ -562,6 +672,9 @@ void run_experiment(const std::string& name, const HexapodExperimentOptions& opt
   for (std::size_t c = 0; c < plan.conditions.size(); ++c) {
     for (std::size_t m = 0; m < plan.methods.size(); ++m) {
       for (std::size_t k = 0; k < maps.size(); ++k) {
+        if (plan.methods_are_descriptors && k != m) {
+          continue;  // each descriptor adapts with its own map
+        }
         for (int r = 0; r < plan.replicates; ++r) {
           cells.push_back({c, m, k, r});
         }
@@ -585,8 +698,8 @@ void run_experiment(const std::string& name, const HexapodExperimentOptions& opt
   if (!opt.quiet) {
     fmt::print(stderr, "ite experiment {} ({} scale): {} conditions x {} methods x {} maps x {} "
                "replicates = {} adaptations of up to {} trials; {} already done in {}\n",
-               name, opt.scale, plan.conditions.size(), plan.methods.size(), maps.size(),
-               plan.replicates, cells.size(), plan.budget, cells.size() - pending.size(),
+               name, opt.scale, plan.conditions.size(), plan.methods.size(),
+               plan.methods_are_descriptors ? 1 : maps.size(), plan.replicates, cells.size(), plan.budget, cells.size() - pending.size(),
                dir.string());
   }
 
@@ -689,7 +802,9 @@ void add_hexapod_experiments(CLI::App& experiment) {
       {"knockouts", "IT&E vs random, bo-noprior, bo-params, policy-gradient after 17 and 150 "
                     "trials on the six leg removals (Extended Data Fig. 2)"},
       {"slopes", "-20..+20 degree slopes, intact and each leg removed, IT&E vs the reference "
-                 "gait (Extended Data Fig. 3)"}};
+                 "gait (Extended Data Fig. 3)"},
+      {"descriptors", "maps built with each alternative behaviour descriptor, IT&E after 17 and "
+                      "150 trials on the six leg removals (Extended Data Fig. 4)"}};
   for (const auto& [name, help] : kinds) {
     auto opt = std::make_shared<HexapodExperimentOptions>();
     CLI::App* cmd = experiment.add_subcommand(name, help);
@@ -702,7 +817,12 @@ void add_hexapod_experiments(CLI::App& experiment) {
                                         "map; the paper used 8 per setting)");
     cmd->add_option("--replicates", opt->replicates, "replicates per condition and map "
                                                      "(default: by scale)");
-    cmd->add_option("--trials", opt->trials, "trial budget (default: 20, knockouts 150)");
+    cmd->add_option("--trials", opt->trials,
+                    "trial budget (default: 20; knockouts and descriptors 150)");
+    if (std::string(name) == "descriptors") {
+      cmd->add_option("--map-evals", opt->map_evals,
+                      "evaluations per descriptor map (default: 600 small, 200000 paper)");
+    }
     cmd->add_option("--only", opt->only, "run only these conditions (repeatable)");
     cmd->add_option("--method", opt->methods, "run only these methods (repeatable)");
     cmd->add_option("--seed", opt->seed, "seed of the whole experiment")->capture_default_str();

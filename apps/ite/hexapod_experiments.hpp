@@ -18,11 +18,12 @@ struct HexapodExperimentOptions {
   std::vector<std::string> only;
   std::vector<std::string> methods;
   std::uint64_t seed{1};
+  std::uint64_t map_evals{0};  ///< descriptors: 0 = by scale
   bool json{false};
   bool quiet{false};
 };
 
-/// Adds the hexapod experiments (damage, knockouts, slopes) under `ite experiment`.
+/// Adds the hexapod experiments (damage, knockouts, slopes, descriptors) under `ite experiment`.
 void add_hexapod_experiments(CLI::App& experiment);
 
 }  // namespace ite::app

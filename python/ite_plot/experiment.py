@@ -73,8 +73,21 @@ def damage_figure(summary, rows, folder):
     return save_both(fig, folder, "damage")
 
 
+def colour(m, methods):
+    if m in METHOD_COLOURS:
+        return METHOD_COLOURS[m]
+    return plt.get_cmap("tab20")(methods.index(m) % 20)
+
+
 def knockouts_figures(summary, rows, folder):
-    methods = [m for m in METHOD_LABELS if any(r["method"] == m for r in rows)]
+    """The knock-outs (or descriptors) figures: best-so-far curves and box plots after 17/150."""
+    kind = summary["experiment"]
+    seen = []
+    for r in rows:
+        if r["method"] not in seen:
+            seen.append(r["method"])
+    methods = [m for m in METHOD_LABELS if m in seen] if kind == "knockouts" else seen
+    baseline = summary.get("baseline", "ite")
     budget = max(len(r["curve"]) for r in rows)
     fig, ax = plt.subplots(figsize=(9, 5))
     for m in methods:
@@ -85,8 +98,8 @@ def knockouts_figures(summary, rows, folder):
         med = np.median(padded, axis=0)
         lo = np.percentile(padded, 25, axis=0)
         hi = np.percentile(padded, 75, axis=0)
-        ax.plot(x, med, color=METHOD_COLOURS[m], label=METHOD_LABELS[m])
-        ax.fill_between(x, lo, hi, color=METHOD_COLOURS[m], alpha=0.18)
+        ax.plot(x, med, color=colour(m, methods), label=METHOD_LABELS.get(m, m))
+        ax.fill_between(x, lo, hi, color=colour(m, methods), alpha=0.12)
     for k in (17, 150):
         if k <= budget:
             ax.axvline(k, color="0.5", ls=":", lw=1)
@@ -96,9 +109,13 @@ def knockouts_figures(summary, rows, folder):
     ax.xaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="lower right")
-    ax.set_title("IT&E and its knock-outs on the six leg removals (cf. Extended Data Fig. 2): "
-                 "median, 25-75 %", fontsize=10)
-    files = save_both(fig, folder, "knockouts_progress")
+    if kind == "knockouts":
+        ax.set_title("IT&E and its knock-outs on the six leg removals (cf. Extended Data Fig. 2): "
+                     "median, 25-75 %", fontsize=10)
+    else:
+        ax.set_title("IT&E with maps of each behaviour descriptor, six leg removals (cf. Extended "
+                     "Data Fig. 4): median, 25-75 %", fontsize=10)
+    files = save_both(fig, folder, f"{kind}_progress")
 
     checkpoints = sorted({min(k, budget) for k in (17, 150)})
     fig, axes = plt.subplots(1, len(checkpoints), figsize=(6 * len(checkpoints), 5), squeeze=False)
@@ -107,22 +124,26 @@ def knockouts_figures(summary, rows, folder):
                 for m in methods]
         bp = ax.boxplot(data, patch_artist=True, widths=0.6)
         for patch, m in zip(bp["boxes"], methods):
-            patch.set_facecolor(METHOD_COLOURS[m])
+            patch.set_facecolor(colour(m, methods))
             patch.set_alpha(0.5)
         ax.set_xticks(range(1, len(methods) + 1))
-        ax.set_xticklabels([METHOD_LABELS[m].split(" (")[0] for m in methods], rotation=25,
-                           ha="right", fontsize=8)
+        ax.set_xticklabels([METHOD_LABELS.get(m, m).split(" (")[0] for m in methods],
+                           rotation=25, ha="right", fontsize=8)
+        if "reference_median" in summary:
+            ax.axhline(summary["reference_median"], color="tab:red", ls="--", lw=1,
+                       label="reference gait (median)")
+            ax.legend(fontsize=7, loc="lower right")
         ax.set_ylabel("performance (m in 5 s)")
         ax.set_title(f"after {k} trials", fontsize=10)
         ax.grid(axis="y", alpha=0.3)
         pm = summary.get("methods", {})
         for i, m in enumerate(methods):
-            p = pm.get(m, {}).get(f"p_vs_ite_after_{k}")
+            p = pm.get(m, {}).get(f"p_vs_{baseline}_after_{k}")
             if p is not None:
                 ax.annotate(f"p={p:.2g}", (i + 1, ax.get_ylim()[1]), ha="center", va="top",
                             fontsize=7)
     fig.tight_layout()
-    files += save_both(fig, folder, "knockouts_box")
+    files += save_both(fig, folder, f"{kind}_box")
     return files
 
 
@@ -167,7 +188,8 @@ def report(summary, figures, folder):
     name = summary["experiment"]
     title = {"damage": "Adaptation to damage (Fig. 3)",
              "knockouts": "IT&E and its knock-outs (Extended Data Fig. 2)",
-             "slopes": "Slopes (Extended Data Fig. 3)"}.get(name, name)
+             "slopes": "Slopes (Extended Data Fig. 3)",
+             "descriptors": "Alternative behaviour descriptors (Extended Data Fig. 4)"}.get(name, name)
     lines = [f"# ite experiment {name}: {title}", "",
              f"Scale: {summary['scale']}; {summary['adaptations']} adaptations; maps: "
              + ", ".join(summary["maps"]) + f"; replicates per condition and map: "
@@ -192,15 +214,17 @@ def report(summary, figures, folder):
                          f"{p['median']:.2f} | {p['q25']:.2f}-{p['q75']:.2f} | "
                          f"{s['reference']:.2f} | {s['beats_reference']}/{s['n']} |")
     if "methods" in summary:
+        b = summary.get("baseline", "ite")
+        bl = METHOD_LABELS.get(b, b)
         lines += ["", "## Pooled over the leg removals", "",
-                  "| method | n | median after 17 | median after 150 | p vs IT&E (17) | "
-                  "p vs IT&E (150) |", "|---|---|---|---|---|---|"]
+                  f"| method | n | median after 17 | median after 150 | p vs {bl} (17) | "
+                  f"p vs {bl} (150) |", "|---|---|---|---|---|---|"]
         for m, s in summary["methods"].items():
             def g(key, fmt="{:.2f}"):
                 return fmt.format(s[key]) if key in s else "-"
             lines.append(f"| {METHOD_LABELS.get(m, m)} | {s['n']} | {g('median_after_17')} | "
-                         f"{g('median_after_150')} | {g('p_vs_ite_after_17', '{:.3g}')} | "
-                         f"{g('p_vs_ite_after_150', '{:.3g}')} |")
+                         f"{g('median_after_150')} | {g(f'p_vs_{b}_after_17', '{:.3g}')} | "
+                         f"{g(f'p_vs_{b}_after_150', '{:.3g}')} |")
     lines += ["", "Raw results: `raw.csv` (one adaptation per row; `curve` = the true performance "
               "of the best-observed controller after each trial). Summary: `summary.csv`, "
               "`summary.json`.", ""]
@@ -262,7 +286,7 @@ def main():
     kind = summary["experiment"]
     if kind == "damage":
         figures = damage_figure(summary, rows, a.dir)
-    elif kind == "knockouts":
+    elif kind in ("knockouts", "descriptors"):
         figures = knockouts_figures(summary, rows, a.dir)
     elif kind == "slopes":
         figures = slopes_figure(summary, rows, a.dir)

@@ -170,6 +170,29 @@ TEST(ExperimentCliTest, SlopesExperimentWritesItsFigure) {
   fs::remove_all(dir);
 }
 
+TEST(ExperimentCliTest, DescriptorsExperimentBuildsOneMapPerDescriptor) {
+  const fs::path dir = scratch("descriptors");
+  const CliRun r = run_cli("experiment descriptors --map-evals 200 --trials 2 --only leg1 "
+                           "--method duty --method leg_pitch --quiet --json --out " +
+                           dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json s = nlohmann::json::parse(r.out);
+  EXPECT_EQ(s["baseline"], "duty");
+  ASSERT_TRUE(s["methods"].contains("leg_pitch"));
+  const double p = s["methods"]["leg_pitch"]["p_vs_duty_after_150"].get<double>();
+  EXPECT_GE(p, 0.0);
+  EXPECT_LE(p, 1.0);
+  for (const char* d : {"duty", "leg_pitch"}) {
+    const CliRun info = run_cli("map info --json " + (dir / "maps" / d).string());
+    ASSERT_EQ(info.exit_code, 0) << info.err;
+    const nlohmann::json j = nlohmann::json::parse(info.out);
+    EXPECT_EQ(j["descriptor"], d);
+    EXPECT_EQ(j["evaluations"], 200);
+  }
+  expect_png(dir / "descriptors_box.png");
+  fs::remove_all(dir);
+}
+
 TEST(ExperimentCliTest, BadInputsGiveClearErrors) {
   const fs::path dir = scratch("errors");
   CliRun r = run_cli("experiment damage --only leg9 --out " + dir.string());
