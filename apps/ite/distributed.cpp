@@ -40,6 +40,12 @@ Distributed::~Distributed() {
   }
 }
 
+void Distributed::barrier() {
+  if (mpi_ && size_ > 1) {
+    MPI_Barrier(MPI_COMM_WORLD);
+  }
+}
+
 void Distributed::abort(int code) {
   if (mpi_ && size_ > 1) {
     MPI_Abort(MPI_COMM_WORLD, code);

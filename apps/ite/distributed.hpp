@@ -55,6 +55,9 @@ class Distributed {
   /// Rank 0: releases the other ranks from `serve()`.
   void stop();
 
+  /// Waits until every rank gets here (MPI_Barrier), or returns at once alone.
+  void barrier();
+
   /// Ends the whole job after an error on one rank (MPI_Abort), or does nothing alone.
   void abort(int code);
 

@@ -4,6 +4,7 @@
 #include "apps/ite/hexapod_experiments.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdlib>
 #include <cmath>
@@ -556,7 +557,8 @@ void build_descriptor_map(const std::string& descriptor, const fs::path& dir,
   }
 }
 
-void run_experiment(const std::string& name, const HexapodExperimentOptions& opt) {
+void run_experiment(const std::string& name, const HexapodExperimentOptions& opt,
+                    Distributed& dist) {
   if (opt.scale != "small" && opt.scale != "paper") {
     throw ConfigError(fmt::format("--scale '{}': expected 'small' or 'paper'", opt.scale));
   }
@@ -618,8 +620,13 @@ void run_experiment(const std::string& name, const HexapodExperimentOptions& opt
     maps.clear();
     map_paths.clear();
     for (const std::string& d : plan.methods) {
+      if (dist.is_root()) {
+        build_descriptor_map(d, dir / "maps" / sanitized(d), plan.map_evaluations, opt);
+      }
+    }
+    dist.barrier();  // the other ranks read the maps rank 0 built
+    for (const std::string& d : plan.methods) {
       const fs::path md = dir / "maps" / sanitized(d);
-      build_descriptor_map(d, md, plan.map_evaluations, opt);
       maps.push_back(io::read_map(md));
       map_paths.push_back(md.string());
     }
@@ -663,7 +670,7 @@ void run_experiment(const std::string& name, const HexapodExperimentOptions& opt
                                     "delete the folder",
                                     dir.string(), old.dump()));
     }
-  } else {
+  } else if (dist.is_root()) {
     write_file_atomically(settings_path, settings.dump(2) + "\n");
   }
 
@@ -682,25 +689,48 @@ void run_experiment(const std::string& name, const HexapodExperimentOptions& opt
     }
   }
   const fs::path raw_path = dir / "raw.csv";
+  // rows of raw.csv, and of the per-rank files an interrupted MPI run left
+  auto rank_file = [&](int rank) { return dir / fmt::format("raw.rank-{}.csv", rank); };
   std::vector<CellResult> done_rows = read_raw(raw_path);
+  {
+    std::set<std::string> seen;
+    for (const CellResult& r : done_rows) {
+      seen.insert(cell_key(r.condition, r.method, r.map_index, r.replicate));
+    }
+    for (const auto& entry : fs::directory_iterator(dir)) {
+      const std::string f = entry.path().filename().string();
+      if (f.rfind("raw.rank-", 0) == 0 && entry.path().extension() == ".csv") {
+        for (CellResult& r : read_raw(entry.path())) {
+          if (seen.insert(cell_key(r.condition, r.method, r.map_index, r.replicate)).second) {
+            done_rows.push_back(std::move(r));
+          }
+        }
+      }
+    }
+  }
   std::set<std::string> done;
   for (const CellResult& r : done_rows) {
     done.insert(cell_key(r.condition, r.method, r.map_index, r.replicate));
   }
-  std::vector<std::size_t> pending;
+  std::vector<std::size_t> pending;  // this rank's share: cell i with i mod size == rank
+  std::size_t num_pending_all = 0;
   for (std::size_t i = 0; i < cells.size(); ++i) {
     const Cell& c = cells[i];
     if (done.count(cell_key(plan.conditions[c.condition].name, plan.methods[c.method],
                             c.map_index, c.replicate)) == 0) {
-      pending.push_back(i);
+      ++num_pending_all;
+      if (static_cast<int>(i % static_cast<std::size_t>(dist.size())) == dist.rank()) {
+        pending.push_back(i);
+      }
     }
   }
-  if (!opt.quiet) {
+  if (!opt.quiet && dist.is_root()) {
     fmt::print(stderr, "ite experiment {} ({} scale): {} conditions x {} methods x {} maps x {} "
-               "replicates = {} adaptations of up to {} trials; {} already done in {}\n",
+               "replicates = {} adaptations of up to {} trials; {} already done in {}{}\n",
                name, opt.scale, plan.conditions.size(), plan.methods.size(),
-               plan.methods_are_descriptors ? 1 : maps.size(), plan.replicates, cells.size(), plan.budget, cells.size() - pending.size(),
-               dir.string());
+               plan.methods_are_descriptors ? 1 : maps.size(), plan.replicates, cells.size(),
+               plan.budget, cells.size() - num_pending_all, dir.string(),
+               dist.size() > 1 ? fmt::format(", on {} MPI ranks", dist.size()) : "");
   }
 
   // the reference gait under each condition (deterministic, once)
@@ -719,10 +749,14 @@ void run_experiment(const std::string& name, const HexapodExperimentOptions& opt
       });
 
   std::mutex mutex;
-  std::vector<CellResult> rows = done_rows;
+  std::vector<CellResult> rows = done_rows;  // alone: everything; under MPI: this rank's new rows
+  if (dist.size() > 1) {
+    rows.clear();
+  }
+  const fs::path my_raw = dist.size() > 1 ? rank_file(dist.rank()) : raw_path;
   const auto start = std::chrono::steady_clock::now();
   std::size_t finished = 0;
-  auto write_raw = [&] {
+  auto write_raw = [&](const fs::path& path) {
     // in plan order, so the file does not depend on the thread count or the restarts
     std::map<std::string, std::size_t> order;
     for (std::size_t i = 0; i < cells.size(); ++i) {
@@ -742,7 +776,7 @@ void run_experiment(const std::string& name, const HexapodExperimentOptions& opt
     for (const CellResult* r : sorted) {
       text += raw_row(*r);
     }
-    write_file_atomically(raw_path, text);
+    write_file_atomically(path, text);
   };
   parallel_for_each_index(
       pending.size(), opt.threads, [] { return std::make_unique<int>(0); },
@@ -754,7 +788,7 @@ void run_experiment(const std::string& name, const HexapodExperimentOptions& opt
         CellResult r = run_cell(plan, c, repertoires[c.map_index], seed, reference[c.condition]);
         const std::lock_guard<std::mutex> lock(mutex);
         rows.push_back(std::move(r));
-        write_raw();  // after every adaptation: an interrupted run loses nothing finished
+        write_raw(my_raw);  // after every adaptation: an interrupted run loses nothing finished
         ++finished;
         if (!opt.quiet) {
           const double elapsed =
@@ -769,10 +803,40 @@ void run_experiment(const std::string& name, const HexapodExperimentOptions& opt
                      eta);
         }
       });
-  if (pending.empty() && rows.empty()) {
+  if (dist.size() > 1) {
+    // rank 0 merges every rank's rows into raw.csv; the others wait for the end of the job
+    dist.barrier();
+    if (!dist.is_root()) {
+      const std::atomic<bool> never{false};
+      dist.serve([](const auto&, auto, auto&) {}, never);
+      return;
+    }
+    rows = done_rows;
+    std::set<std::string> seen;
+    for (const CellResult& r : rows) {
+      seen.insert(cell_key(r.condition, r.method, r.map_index, r.replicate));
+    }
+    for (int rank = 0; rank < dist.size(); ++rank) {
+      if (!fs::exists(rank_file(rank))) {
+        continue;
+      }
+      for (CellResult& r : read_raw(rank_file(rank))) {
+        if (seen.insert(cell_key(r.condition, r.method, r.map_index, r.replicate)).second) {
+          rows.push_back(std::move(r));
+        }
+      }
+    }
+  }
+  if (rows.empty()) {
     throw ConfigError("ite experiment: nothing to run");
   }
-  write_raw();
+  write_raw(raw_path);
+  for (const auto& entry : fs::directory_iterator(dir)) {  // merged into raw.csv
+    const std::string f = entry.path().filename().string();
+    if (f.rfind("raw.rank-", 0) == 0 && entry.path().extension() == ".csv") {
+      fs::remove(entry.path());
+    }
+  }
 
   std::string summary_csv;
   Json summary = summarise(plan, rows, map_paths, summary_csv);
@@ -795,7 +859,7 @@ void run_experiment(const std::string& name, const HexapodExperimentOptions& opt
 
 }  // namespace
 
-void add_hexapod_experiments(CLI::App& experiment) {
+void add_hexapod_experiments(CLI::App& experiment, Distributed& dist) {
   const std::vector<std::pair<const char*, const char*>> kinds = {
       {"damage", "C1-C6 analogues and the six leg removals: trials, time, speed vs the "
                  "reference gait (Fig. 3)"},
@@ -829,7 +893,7 @@ void add_hexapod_experiments(CLI::App& experiment) {
     cmd->add_flag("--json", opt->json, "print summary.json on stdout");
     cmd->add_flag("--quiet", opt->quiet, "no progress on stderr");
     const std::string n = name;
-    cmd->callback([n, opt] { run_experiment(n, *opt); });
+    cmd->callback([n, opt, &dist] { run_experiment(n, *opt, dist); });
   }
 }
 

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "apps/ite/distributed.hpp"
+
 namespace ite::app {
 
 /// Flags of `ite experiment damage|knockouts|slopes`.
@@ -24,6 +26,8 @@ struct HexapodExperimentOptions {
 };
 
 /// Adds the hexapod experiments (damage, knockouts, slopes, descriptors) under `ite experiment`.
-void add_hexapod_experiments(CLI::App& experiment);
+/// Under mpirun, rank r runs the adaptations i with i mod size == r (each rank with its own
+/// threads) and rank 0 merges the results.
+void add_hexapod_experiments(CLI::App& experiment, Distributed& dist);
 
 }  // namespace ite::app

@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
   CLI::App* experiment = app.add_subcommand(
       "experiment", "The paper's experiments: raw CSV, summary.json, figures and a report");
   experiment->require_subcommand(1);
-  ite::app::add_hexapod_experiments(*experiment);
+  ite::app::add_hexapod_experiments(*experiment, dist);
 #ifdef ITE_WITH_RENDER
   ite::app::add_render_command(app);
 #endif
