@@ -41,4 +41,21 @@ inline CliRun run_cli(const std::string& args, const std::string& prefix = "") {
   return r;
 }
 
+/// A fresh, empty folder for one test: TMPDIR/ite_<suite>_<pid>_<name>.
+inline std::filesystem::path scratch_dir(const std::string& suite, const std::string& name) {
+  const std::filesystem::path p = std::filesystem::temp_directory_path() /
+                                  ("ite_" + suite + "_" + std::to_string(getpid()) + "_" + name);
+  std::filesystem::remove_all(p);
+  std::filesystem::create_directories(p);
+  return p;
+}
+
+/// The whole file (empty when it cannot be read).
+inline std::string read_file(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
 }  // namespace ite::test

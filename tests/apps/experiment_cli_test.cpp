@@ -20,21 +20,10 @@ namespace {
 using testing::HasSubstr;
 namespace fs = std::filesystem;
 using ite::test::CliRun;
+using ite::test::read_file;
 using ite::test::run_cli;
 
-fs::path scratch(const std::string& name) {
-  const fs::path p =
-      fs::temp_directory_path() / ("ite_experiment_test_" + std::to_string(getpid()) + "_" + name);
-  fs::remove_all(p);
-  return p;
-}
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+fs::path scratch(const std::string& name) { return ite::test::scratch_dir("experiment_test", name); }
 
 std::vector<std::vector<std::string>> csv_rows(const fs::path& p) {
   std::vector<std::vector<std::string>> rows;

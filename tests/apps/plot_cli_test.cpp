@@ -19,24 +19,12 @@ using testing::HasSubstr;
 namespace fs = std::filesystem;
 
 using ite::test::CliRun;
+using ite::test::read_file;
 using ite::test::run_cli;
 
 const std::string kShippedMap = std::string(ITE_SOURCE_DATA_DIR) + "/maps/hexapod_duty";
 
-fs::path scratch(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() /
-                     ("ite_plot_test_" + std::to_string(getpid()) + "_" + name);
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+fs::path scratch(const std::string& name) { return ite::test::scratch_dir("plot_test", name); }
 
 std::uint32_t be32(const std::string& s, std::size_t at) {
   return (static_cast<std::uint32_t>(static_cast<unsigned char>(s[at])) << 24U) |

@@ -21,13 +21,7 @@ namespace fs = std::filesystem;
 using ite::test::CliRun;
 using ite::test::run_cli;
 
-fs::path scratch(const std::string& name) {
-  const fs::path p =
-      fs::temp_directory_path() / ("ite_render_test_" + std::to_string(getpid()) + "_" + name);
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
+fs::path scratch(const std::string& name) { return ite::test::scratch_dir("render_test", name); }
 
 std::string head(const fs::path& p, std::size_t n) {
   std::ifstream in(p, std::ios::binary);
