@@ -23,6 +23,7 @@ foreach(module qd gp adapt)
     add_subdirectory(${module})
   endif()
 endforeach()
+add_subdirectory(robots/arm)  # no physics engine
 if(ITE_WITH_ODE)
   add_subdirectory(sim)
   add_subdirectory(robots)

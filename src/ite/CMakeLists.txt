@@ -5,6 +5,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/gp/CMakeLists.txt AND NOT "gp" IN_LIST ITE
   add_subdirectory(gp)
 endif()
 add_subdirectory(adapt)
+add_subdirectory(robots/arm)  # no physics engine
 if(ITE_WITH_ODE)
   add_subdirectory(sim)
   add_subdirectory(robots)

@@ -16,6 +16,7 @@ namespace ite::adapt {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 using ::testing::ThrowsMessage;
 
 double robot(const Repertoire& repertoire, std::int64_t entry) {
@@ -99,6 +100,18 @@ TEST(MboaStateTest, JsonRoundTripKeepsEveryField) {
   EXPECT_EQ(back.observations[1].value, -1e-300);
   EXPECT_EQ(back.observations[1].entry_index, 15624);
   EXPECT_EQ(back.observations[0].cell_index, 77);
+}
+
+TEST(MboaStateTest, StopValueIsWrittenOnlyWhenSetAndReadBack) {
+  MboaState state;
+  state.num_entries = 3;
+  EXPECT_THAT(state.to_json(), Not(HasSubstr("stop_value")));
+  EXPECT_FALSE(MboaState::from_json(state.to_json()).config.stop_value.has_value());
+  state.config.stop_value = -0.05;
+  EXPECT_THAT(state.to_json(), HasSubstr(R"("stop_value":-0.05)"));
+  const MboaState back = MboaState::from_json(state.to_json());
+  ASSERT_TRUE(back.config.stop_value.has_value());
+  EXPECT_EQ(*back.config.stop_value, -0.05);
 }
 
 TEST(MboaStateTest, SaveAndLoadFile) {

@@ -185,6 +185,27 @@ TEST(MboaTest, StopsAtTheTrialBudgetWhenTheCriterionNeverHolds) {
               ThrowsMessage<std::invalid_argument>(HasSubstr("max_trials = 2")));
 }
 
+// the absolute stop rule (the arm's "within 5 cm"): the ratio rule no longer applies
+TEST(MboaTest, StopValueReplacesTheRatioRule) {
+  const Repertoire repertoire = test_support::line_repertoire({0.0, 10.0, 20.0}, {1.0, 0.2, 0.1});
+  MboaConfig config;
+  config.stop_value = 0.95;
+  Mboa mboa(repertoire, config);
+  ASSERT_EQ(mboa.propose().entry_index, 0);
+  // max μ = μ0 ≈ 0.9001: the ratio rule would stop (0.9 ≥ 0.81), the absolute one does not
+  mboa.observe(0.9);
+  EXPECT_TRUE(stop_criterion_met(0.9, mboa.result().trace[0].max_mean, 0.9));
+  EXPECT_EQ(mboa.result().trace[0].stop_threshold, 0.95);
+  EXPECT_FALSE(mboa.result().trace[0].stop_met);
+  EXPECT_FALSE(mboa.should_stop());
+  ASSERT_EQ(mboa.propose().entry_index, 0);  // UCB ≈ 0.9017 > 0.25
+  mboa.observe(0.95);  // at equality: stop
+  EXPECT_TRUE(mboa.result().trace[1].stop_met);
+  EXPECT_TRUE(mboa.should_stop());
+  EXPECT_EQ(mboa.result().stop_reason, StopReason::kCriterionMet);
+  EXPECT_EQ(mboa.result().best().observed, 0.95);
+}
+
 TEST(MboaTest, StopCriterionHoldsAtEquality) {
   EXPECT_TRUE(stop_criterion_met(0.9, 1.0, 0.9));
   EXPECT_FALSE(stop_criterion_met(std::nextafter(0.9, 0.0), 1.0, 0.9));
@@ -273,6 +294,7 @@ TEST(MboaConfigTest, DefaultsAreThePapers) {
   EXPECT_EQ(config.stop_ratio, 0.9);
   EXPECT_EQ(config.max_trials, 20);
   EXPECT_EQ(config.noise_variance, 0.001);
+  EXPECT_FALSE(config.stop_value.has_value());
   ASSERT_TRUE(std::holds_alternative<gp::Matern52>(config.kernel));
   EXPECT_EQ(std::get<gp::Matern52>(config.kernel).length_scale, 0.4);
   EXPECT_EQ(std::get<gp::Matern52>(config.kernel).signal_variance, 1.0);
@@ -290,6 +312,8 @@ TEST(MboaConfigTest, ValidateNamesFieldValueAndExpectation) {
   expect_error(MboaConfig{.stop_ratio = std::numeric_limits<double>::quiet_NaN()},
                "stop_ratio = nan");
   expect_error(MboaConfig{.max_trials = 0}, "max_trials = 0, expected >= 1");
+  expect_error(MboaConfig{.stop_value = std::numeric_limits<double>::quiet_NaN()},
+               "stop_value = nan, expected a finite performance level (or unset)");
   expect_error(MboaConfig{.noise_variance = 0.0},
                "noise_variance = 0, expected a finite value > 0");
   expect_error(MboaConfig{.kernel = gp::Matern52{.length_scale = -1.0}},

@@ -38,6 +38,9 @@ void MboaConfig::validate() const {
                  "a finite value > 0 (M-BOA may test an entry twice; without noise the repeat "
                  "makes K singular)");
   }
+  if (stop_value && !std::isfinite(*stop_value)) {
+    config_error("stop_value", *stop_value, "a finite performance level (or unset)");
+  }
   try {
     gp::validate(kernel);
   } catch (const ConfigError& error) {
@@ -121,10 +124,14 @@ void Mboa::observe(double value) {
   // may throw NumericalError; the posterior is then unchanged and the proposal still pending
   posterior_.add_observation(pending_->entry_index, value);
   const double max_mean = posterior_.mean().maxCoeff();
-  detail::append_trial(result_, std::move(*pending_), value, max_mean,
-                       config_.stop_ratio * max_mean);
+  const double threshold =
+      config_.stop_value ? *config_.stop_value : config_.stop_ratio * max_mean;
+  detail::append_trial(result_, std::move(*pending_), value, max_mean, threshold);
   pending_.reset();
-  if (stop_criterion_met(result_.best().observed, max_mean, config_.stop_ratio)) {
+  const double best = result_.best().observed;
+  const bool met = config_.stop_value ? best >= *config_.stop_value
+                                      : stop_criterion_met(best, max_mean, config_.stop_ratio);
+  if (met) {
     result_.stop_reason = StopReason::kCriterionMet;
   } else if (num_trials() >= config_.max_trials) {
     result_.stop_reason = StopReason::kBudgetExhausted;

@@ -20,6 +20,9 @@ namespace ite::adapt {
 struct MboaConfig {
   double ucb_kappa{0.05};  ///< κ in UCB = μ + κσ; finite, ≥ 0
   double stop_ratio{0.9};  ///< stop when best observed ≥ ratio · max μ; in (0, 1]
+  /// When set, replaces the ratio rule by an absolute one: stop when best observed ≥ this value
+  /// (performance units; finite). The arm uses −0.05: within 5 cm of the target (docs/arm.md).
+  std::optional<double> stop_value{};
   int max_trials{20};      ///< the trial budget; ≥ 1
   /// σ_n², the observation noise (squared performance units); finite and > 0, because M-BOA can
   /// test the same entry twice and without noise a repeat makes K singular
@@ -53,6 +56,7 @@ struct MboaObservation {
 /// {"format": "ite.mboa_state", "format_version": 1,
 ///  "config": {"ucb_kappa": 0.05, "stop_ratio": 0.9, "max_trials": 20, "noise_variance": 0.001,
 ///             "kernel": {"type": "matern52", "length_scale": 0.4, "signal_variance": 1.0}},
+///             (plus "stop_value": -0.05 only when `MboaConfig::stop_value` is set)
 ///  "repertoire": {"num_entries": 15625, "fingerprint": "0123456789abcdef"},
 ///  "observations": [{"entry_index": 3, "cell_index": 77, "value": 1.23}, ...]}
 /// ```
@@ -99,8 +103,8 @@ void save_state(const std::filesystem::path& path, const MboaState& state);
 /// trial is the best map entry; `observe()` adds the result to the posterior, which is kept for
 /// every entry incrementally (`CandidatePosterior`: 15,625 new kernel values and O(n_entries ·
 /// n_trials) work per trial, no per-proposal prediction). The session stops (`should_stop()`)
-/// once best observed ≥ stop_ratio · max μ (over all entries, after the last observation), or
-/// after max_trials trials. `result().best()` is the best tested entry.
+/// once best observed ≥ stop_ratio · max μ (over all entries, after the last observation) — or,
+/// when `stop_value` is set, once best observed ≥ stop_value — or after max_trials trials. `result().best()` is the best tested entry.
 ///
 /// Repeats: if the UCB argmax is an entry already tested, it is proposed and tested again; each
 /// observation is an independent noisy measurement (two observations y₁, y₂ at one entry act

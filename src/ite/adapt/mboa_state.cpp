@@ -31,10 +31,11 @@ std::string type_name(const Json& value) {
   return value.type_name();
 }
 
-// the object at `field`, with exactly the keys `keys`
+// the object at `field`, with exactly the keys `keys` (and perhaps some of `optional_keys`)
 const Json& object_with_keys(const Json& value,
                              const std::string& field,
-                             std::initializer_list<const char*> keys) {
+                             std::initializer_list<const char*> keys,
+                             std::initializer_list<const char*> optional_keys = {}) {
   if (!value.is_object()) {
     field_error(field, std::string("expected an object, got ") + type_name(value));
   }
@@ -46,6 +47,9 @@ const Json& object_with_keys(const Json& value,
   for (const auto& item : value.items()) {
     bool known = false;
     for (const char* key : keys) {
+      known = known || item.key() == key;
+    }
+    for (const char* key : optional_keys) {
       known = known || item.key() == key;
     }
     if (!known) {
@@ -136,6 +140,9 @@ std::string MboaState::to_json() const {
   config_json["max_trials"] = config.max_trials;
   config_json["noise_variance"] = config.noise_variance;
   config_json["kernel"] = kernel_to_json(config.kernel);
+  if (config.stop_value) {
+    config_json["stop_value"] = *config.stop_value;
+  }
   root["config"] = std::move(config_json);
   Json repertoire = Json::object();
   repertoire["num_entries"] = num_entries;
@@ -175,7 +182,8 @@ MboaState MboaState::from_json(std::string_view text) {
   MboaState state;
   const Json& config_json =
       object_with_keys(root.at("config"), "config",
-                       {"ucb_kappa", "stop_ratio", "max_trials", "noise_variance", "kernel"});
+                       {"ucb_kappa", "stop_ratio", "max_trials", "noise_variance", "kernel"},
+                       {"stop_value"});
   state.config.ucb_kappa = number_at(config_json, "config", "ucb_kappa");
   state.config.stop_ratio = number_at(config_json, "config", "stop_ratio");
   const std::int64_t max_trials = integer_at(config_json, "config", "max_trials");
@@ -186,6 +194,9 @@ MboaState MboaState::from_json(std::string_view text) {
   state.config.max_trials = static_cast<int>(max_trials);
   state.config.noise_variance = number_at(config_json, "config", "noise_variance");
   state.config.kernel = kernel_from_json(config_json.at("kernel"), "config.kernel");
+  if (config_json.contains("stop_value")) {
+    state.config.stop_value = number_at(config_json, "config", "stop_value");
+  }
   try {
     state.config.validate();
   } catch (const ConfigError& error) {

@@ -1,0 +1,4 @@
+# the planar arm: closed-form kinematics, no physics engine (builds in the core preset too)
+add_library(ite_arm arm.cpp evaluator.cpp adaptation.cpp)
+add_library(ite::arm ALIAS ite_arm)
+target_link_libraries(ite_arm PUBLIC ite::core ite::qd ite::adapt PRIVATE ite_warnings fmt::fmt)
