@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/ite/arm_commands.hpp"
 #include "apps/ite/commands.hpp"
 #include "ite/adapt/bo_no_prior.hpp"
 #include "ite/adapt/bo_params.hpp"
@@ -34,6 +35,9 @@ namespace {
 namespace hx = ite::robots::hexapod;
 
 struct AdaptOptions {
+  std::string robot{"hexapod"};
+  std::string target;
+  std::string damage_set;
   std::string map;
   std::vector<std::string> damages;
   double slope_deg{0.0};
@@ -334,6 +338,10 @@ void add_adapt_command(CLI::App& app) {
   auto opt = std::make_shared<AdaptOptions>();
   CLI::App* cmd = app.add_subcommand(
       "adapt", "Adapt to damage with M-BOA (or a baseline) on the simulated hexapod");
+  cmd->add_option("--robot", opt->robot, "hexapod (default) or arm (docs/arm.md)");
+  cmd->add_option("--target", opt->target, "arm: the point to reach, X,Y in m (default -0.2,0.4)");
+  cmd->add_option("--damage-set", opt->damage_set,
+                  "arm: 'paper' runs the 14 damage conditions of Extended Data Fig. 7b");
   cmd->add_option("--map", opt->map, "the behaviour-performance map (default: the shipped map)");
   cmd->add_option("--damage", opt->damages,
                   "missing:L | shortened:L[:FACTOR] | unpowered:L | repaired:L; repeatable")
@@ -354,7 +362,23 @@ void add_adapt_command(CLI::App& app) {
   cmd->add_option("--resume", opt->resume, "--external: continue the session in this log");
   cmd->add_flag("--json", opt->json, "end with one JSON object on stdout");
   cmd->add_flag("--quiet", opt->quiet, "no per-trial lines on stderr");
-  cmd->callback([opt] { run_adapt(*opt); });
+  cmd->callback([opt] {
+    if (opt->robot == "arm") {
+      run_arm_adapt(ArmAdaptOptions{.map = opt->map, .damages = opt->damages,
+                                    .damage_set = opt->damage_set, .target = opt->target,
+                                    .method = opt->method, .trials = opt->trials,
+                                    .seed = opt->seed, .json = opt->json, .quiet = opt->quiet,
+                                    .trace = opt->trace});
+      return;
+    }
+    if (opt->robot != "hexapod") {
+      throw ConfigError("--robot '" + opt->robot + "': expected hexapod or arm");
+    }
+    if (!opt->target.empty() || !opt->damage_set.empty()) {
+      throw ConfigError("--target and --damage-set are for --robot arm");
+    }
+    run_adapt(*opt);
+  });
 }
 
 }  // namespace ite::app

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/ite/arm_commands.hpp"
 #include "apps/ite/commands.hpp"
 #include "ite/core/atomic_file.hpp"
 #include "ite/core/error.hpp"
@@ -29,6 +30,7 @@ namespace {
 namespace hx = ite::robots::hexapod;
 
 struct EvalOptions {
+  std::string robot{"hexapod"};
   bool reference{false};
   std::string params;
   std::string params_file;
@@ -266,6 +268,7 @@ void add_eval_command(CLI::App& app) {
   auto opt = std::make_shared<EvalOptions>();
   CLI::App* cmd = app.add_subcommand(
       "eval", "Evaluate hexapod controllers (5 s trials on the 2015 ODE simulator)");
+  cmd->add_option("--robot", opt->robot, "hexapod (default) or arm (8 joint values in [0, 1])");
   cmd->add_flag("--reference", opt->reference, "the reference tripod gait");
   cmd->add_option("--params", opt->params, "one controller: 36 numbers in [0, 1] (quoted)");
   cmd->add_option("--params-file", opt->params_file,
@@ -291,7 +294,17 @@ void add_eval_command(CLI::App& app) {
   cmd->add_flag("--json", opt->json, "one JSON object per controller and line");
   cmd->add_flag("--quiet", opt->quiet, "no progress on stderr");
   cmd->add_flag("--bench", opt->bench, "report timing (evaluations per second) on stderr");
-  cmd->callback([opt] { run_eval(*opt); });
+  cmd->callback([opt] {
+    if (opt->robot == "arm") {
+      run_arm_eval(ArmEvalOptions{.params = opt->params, .params_file = opt->params_file,
+                                  .damages = opt->damages, .json = opt->json});
+      return;
+    }
+    if (opt->robot != "hexapod") {
+      throw ConfigError("--robot '" + opt->robot + "': expected hexapod or arm");
+    }
+    run_eval(*opt);
+  });
 }
 
 }  // namespace ite::app

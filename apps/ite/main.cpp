@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   ite::app::add_eval_command(app);
   ite::app::add_map_command(app, dist);
   ite::app::add_adapt_command(app);
+  ite::app::add_experiment_command(app);
   const std::string rank =
       dist.size() > 1 ? fmt::format(" (rank {} of {})", dist.rank(), dist.size()) : "";
   int code = 0;

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/ite/arm_commands.hpp"
 #include "apps/ite/commands.hpp"
 #include "apps/ite/distributed.hpp"
 #include "apps/ite/map_config.hpp"
@@ -359,8 +360,11 @@ void run_map(const MapOptions& opt, Distributed& dist) {
   }
 }
 
-void run_info(const std::string& path, bool json) {
+void run_info(const std::string& path, bool json, const std::string& robot) {
   const io::MapFile map = io::read_map(path);
+  if (!robot.empty() && robot != map.info.robot) {
+    throw ConfigError(fmt::format("--robot {}: {} is a map of the {} robot", robot, path, map.info.robot));
+  }
   const qd::Archive archive = map.to_archive();
   const qd::ArchiveStats s = archive.stats();
   if (json) {
@@ -433,7 +437,7 @@ void add_map_command(CLI::App& app, Distributed& dist) {
   auto opt = std::make_shared<MapOptions>();
   CLI::App* cmd = app.add_subcommand(
       "map", "Build a behaviour-performance map with MAP-Elites (or: map info|import|export)");
-  cmd->add_option("--robot", opt->robot, "robot (hexapod)");
+  cmd->add_option("--robot", opt->robot, "robot: hexapod (default) or arm (docs/arm.md)");
   cmd->add_option("--evals", opt->evals, "evaluation budget (total, also when resuming)");
   cmd->add_option("--threads", opt->threads, "worker threads per process (default: all cores)")
       ->check(CLI::NonNegativeNumber);
@@ -453,7 +457,11 @@ void add_map_command(CLI::App& app, Distributed& dist) {
   CLI::App* info = cmd->add_subcommand("info", "Summarise a map file");
   info->add_option("MAP", *info_path, "map directory or map.toml")->required();
   info->add_flag("--json", *info_json, "one JSON object");
-  info->callback([info_path, info_json] { run_info(*info_path, *info_json); });
+  auto info_robot = std::make_shared<std::string>();
+  info->add_option("--robot", *info_robot, "check that the map is this robot's (hexapod, arm)");
+  info->callback([info_path, info_json, info_robot] {
+    run_info(*info_path, *info_json, *info_robot);
+  });
 
   auto io_format = std::make_shared<std::string>();
   auto io_in = std::make_shared<std::string>();
@@ -471,6 +479,17 @@ void add_map_command(CLI::App& app, Distributed& dist) {
 
   cmd->callback([cmd, opt, &dist] {
     if (!cmd->get_subcommands().empty()) {
+      return;
+    }
+    if (opt->robot == "arm" || (opt->robot.empty() && !opt->resume.empty()
+                                && is_arm_run_dir(opt->resume))) {
+      if (!opt->descriptor.empty()) {
+        throw ConfigError("--descriptor: the arm's descriptor is its end effector (x, y)");
+      }
+      run_arm_map(ArmMapOptions{.evals = opt->evals, .threads = opt->threads, .seed = opt->seed,
+                                .seed_given = opt->seed_given, .out = opt->out,
+                                .config = opt->config, .resume = opt->resume,
+                                .quiet = opt->quiet, .checkpoint_every = opt->checkpoint_every});
       return;
     }
     std::signal(SIGINT, &on_stop_signal);

@@ -1,0 +1,70 @@
+#pragma once
+// `--robot arm` for `ite map`, `ite eval` and `ite adapt` (docs/arm.md). The existing commands
+// parse their flags and dispatch here; the arm has no physics engine.
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "ite/io/map_io.hpp"
+
+namespace ite::app {
+
+/// `ite map --robot arm` (flags as `ite map`).
+struct ArmMapOptions {
+  std::uint64_t evals{0};
+  int threads{0};
+  std::uint64_t seed{0};
+  bool seed_given{false};
+  std::string out;
+  std::string config;
+  std::string resume;
+  bool quiet{false};
+  int checkpoint_every{0};
+};
+
+/// Builds (or resumes) an arm map with MAP-Elites.
+/// @throws ite::ConfigError on bad flags or config; ite::IoError on file problems
+void run_arm_map(const ArmMapOptions& options);
+
+/// @returns true when DIR/config.toml is an arm map run's (map.robot = "arm")
+[[nodiscard]] bool is_arm_run_dir(const std::filesystem::path& dir);
+
+/// `ite eval --robot arm`.
+struct ArmEvalOptions {
+  std::string params;
+  std::string params_file;
+  std::vector<std::string> damages;
+  bool json{false};
+};
+
+/// Evaluates arm controllers: end effector, joint angles and performance.
+void run_arm_eval(const ArmEvalOptions& options);
+
+/// `ite adapt --robot arm`.
+struct ArmAdaptOptions {
+  std::string map;
+  std::vector<std::string> damages;
+  std::string damage_set;
+  std::string target;
+  std::string method{"ite"};
+  int trials{0};
+  std::uint64_t seed{1};
+  bool json{false};
+  bool quiet{false};
+  std::string trace;
+};
+
+/// Adapts the damaged arm to reach a target with M-BOA (or plain BO).
+void run_arm_adapt(const ArmAdaptOptions& options);
+
+/// The shipped arm map: $ITE_DATA_DIR/maps/arm, else the source tree's data/maps/arm.
+[[nodiscard]] std::string default_arm_map();
+
+/// Reads a map and checks that it is an arm map.
+/// @param flag the flag that named it (for the error message)
+/// @throws ite::ConfigError naming the path when it is another robot's map or has no entries
+[[nodiscard]] io::MapFile read_arm_map(const std::string& path, const char* flag = "--map");
+
+}  // namespace ite::app
