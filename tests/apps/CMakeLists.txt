@@ -10,3 +10,7 @@ add_dependencies(adapt_cli_test ite)
 ite_add_test(NAME adapt_external_test SOURCES adapt_external_test.cpp
              LIBS ite::core nlohmann_json::nlohmann_json LABELS integration)
 add_dependencies(adapt_external_test ite)
+ite_add_test(NAME arm_cli_test SOURCES arm_cli_test.cpp LIBS ite::core nlohmann_json::nlohmann_json
+             LABELS integration)
+add_dependencies(arm_cli_test ite)
+target_compile_definitions(arm_cli_test PRIVATE ITE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
