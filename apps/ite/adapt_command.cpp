@@ -364,6 +364,9 @@ void add_adapt_command(CLI::App& app) {
   cmd->add_flag("--quiet", opt->quiet, "no per-trial lines on stderr");
   cmd->callback([opt] {
     if (opt->robot == "arm") {
+      if (opt->slope_deg != 0.0 || opt->external || !opt->resume.empty()) {
+        throw ConfigError("--robot arm: --slope, --external and --resume are the hexapod's");
+      }
       run_arm_adapt(ArmAdaptOptions{.map = opt->map, .damages = opt->damages,
                                     .damage_set = opt->damage_set, .target = opt->target,
                                     .method = opt->method, .trials = opt->trials,

@@ -296,6 +296,10 @@ void add_eval_command(CLI::App& app) {
   cmd->add_flag("--bench", opt->bench, "report timing (evaluations per second) on stderr");
   cmd->callback([opt] {
     if (opt->robot == "arm") {
+      if (opt->reference || opt->slope_deg != 0.0 || !opt->telemetry.empty() || opt->dt_s != 0.0) {
+        throw ConfigError("--robot arm: --reference, --slope, --telemetry and --dt are the "
+                          "hexapod's");
+      }
       run_arm_eval(ArmEvalOptions{.params = opt->params, .params_file = opt->params_file,
                                   .damages = opt->damages, .json = opt->json});
       return;

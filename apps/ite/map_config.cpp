@@ -25,7 +25,7 @@ void MapRunConfig::validate() const {
     throw ConfigError(fmt::format("map config: {} = {}, expected {}", field, value, expected));
   };
   if (robot != "hexapod") {
-    fail("robot", robot, "'hexapod'");
+    fail("robot", robot, "'hexapod' or 'arm'");
   }
   try {
     (void)hx::descriptor_spec(descriptor);

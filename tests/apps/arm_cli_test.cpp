@@ -86,6 +86,12 @@ TEST(ArmCliTest, BadInputNamesTheFlagValueAndExpectation) {
   r = run_cli("map info --robot hexapod " + std::string(ITE_SOURCE_DIR) + "/data/maps/arm");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("is a map of the arm robot"));
+  r = run_cli("adapt --robot arm --slope 5 --quiet");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--slope, --external and --resume are the hexapod's"));
+  r = run_cli("adapt --robot crane --quiet");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--robot 'crane': expected hexapod or arm"));
   r = run_cli("adapt --robot arm --damage-set all --quiet");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("--damage-set 'all': expected 'paper'"));
