@@ -106,15 +106,20 @@ struct DamageCondition {
 /// @returns the Euclidean distance between two points in m
 [[nodiscard]] double distance(const Point& a, const Point& b);
 
-/// The point of the intact arm's reachable set closest to `target`, found numerically
-/// (deterministic multi-start coordinate descent over the joint angles; accurate to about a
-/// millimetre). Used to check that a target can be reached.
-/// @returns the closest end effector found, and its angles
+/// The result of `closest_reachable`.
 struct Reach {
-  Point end_effector;
-  JointAngles angles{};
+  Point end_effector;      ///< the closest end effector found, m
+  JointAngles angles{};    ///< its commanded angles, rad
   double distance_m{0.0};  ///< from the target
 };
+
+/// The point of the (damaged) arm's reachable set closest to `target`, found numerically
+/// (deterministic: 24 starts, the straight pose and 23 fixed-seed random ones, each refined by
+/// coordinate descent on a halving step down to 1e-5 rad; accurate to well under a millimetre
+/// in the tests). Used to check that a target can be reached.
+/// @param target in m
+/// @param damage applied to the commands (default: intact)
+/// @returns the closest end effector found, its commanded angles and its distance
 [[nodiscard]] Reach closest_reachable(const Point& target, const Damage& damage = {});
 
 /// Parses a `--target X,Y` value (m).
