@@ -1,6 +1,7 @@
 // Adaptation of the damaged arm: M-BOA reaches targets within the budget, and IT&E needs fewer
 // trials than plain Bayesian optimisation on the paper's 14 conditions (fixed seeds).
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <vector>
@@ -13,6 +14,24 @@
 
 namespace ite::robots::arm {
 namespace {
+
+// without damage the map is right: its entry nearest to the target (the first proposal, prior
+// = -distance) is within a cell of it, so M-BOA stops at once
+TEST(ArmAdaptTest, IntactArmReachesAnyReachableTargetAtTheFirstTrial) {
+  const std::vector<qd::Elite>& elites = test::shared_elites();
+  const double cell_diagonal_m = std::sqrt(2.0) * 1.24 / 100.0;
+  for (std::uint64_t seed = 0; seed < 20; ++seed) {
+    const Point target = experiment_target(Damage{}, 500 + seed);
+    const adapt::Repertoire repertoire = target_repertoire(elites, target);
+    adapt::Mboa mboa(repertoire, mboa_config(30));
+    const adapt::Proposal p = mboa.propose();
+    const double performance = reach_performance(p.genome, Damage{}, target);
+    EXPECT_GE(performance, -cell_diagonal_m);
+    mboa.observe(performance);
+    EXPECT_TRUE(mboa.should_stop());
+    EXPECT_EQ(mboa.result().stop_reason, adapt::StopReason::kCriterionMet);
+  }
+}
 
 TEST(ArmAdaptTest, DamagedArmReachesTheTargetWithinTheBudgetAndStops) {
   const std::vector<qd::Elite>& elites = test::shared_elites();
