@@ -2,22 +2,22 @@
 // 2015 (Extended Data Fig. 7; docs/arm.md).
 #include "apps/ite/arm_commands.hpp"
 
-#include <unistd.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fmt/core.h>
 #include <fstream>
 #include <map>
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <numbers>
 #include <optional>
 #include <set>
 #include <sstream>
+
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
 #include <toml++/toml.h>
+#include <unistd.h>
 
 #include "ite/adapt/bo_params.hpp"
 #include "ite/adapt/mboa.hpp"
@@ -58,9 +58,10 @@ struct ArmMapConfig {
   void validate() const {
     (void)arm::grid_config(cells_per_dim);
     if (checkpoint_every < 1) {
-      throw ConfigError(fmt::format("arm map config: map.checkpoint_every = {}, expected an "
-                                    "integer >= 1 (generations)",
-                                    checkpoint_every));
+      throw ConfigError(
+          fmt::format("arm map config: map.checkpoint_every = {}, expected an "
+                      "integer >= 1 (generations)",
+                      checkpoint_every));
     }
     map_elites.validate();
     polynomial.validate();
@@ -106,9 +107,10 @@ void load_arm_config(const std::filesystem::path& path, ArmMapConfig& c) {
   for (const auto& [section, node] : root) {
     const auto it = known.find(std::string(section.str()));
     if (it == known.end() || !node.is_table()) {
-      throw ConfigError(fmt::format("{}:{}: unknown section '{}' (known: map, map_elites, "
-                                    "emitter)",
-                                    where, node.source().begin.line, section.str()));
+      throw ConfigError(
+          fmt::format("{}:{}: unknown section '{}' (known: map, map_elites, "
+                      "emitter)",
+                      where, node.source().begin.line, section.str()));
     }
     for (const auto& [key, value] : *node.as_table()) {
       if (it->second.count(std::string(key.str())) == 0) {
@@ -142,9 +144,10 @@ void load_arm_config(const std::filesystem::path& path, ArmMapConfig& c) {
     out = *v;
   };
   if (const auto robot = root["map"]["robot"].value<std::string>(); robot && *robot != "arm") {
-    throw ConfigError(fmt::format("{}: map.robot = '{}', expected 'arm' (this is ite map --robot "
-                                  "arm)",
-                                  where, *robot));
+    throw ConfigError(
+        fmt::format("{}: map.robot = '{}', expected 'arm' (this is ite map --robot "
+                    "arm)",
+                    where, *robot));
   }
   integer("map", "evaluations", c.evaluations);
   integer("map", "seed", c.seed);
@@ -196,9 +199,10 @@ std::vector<double> parse_numbers(const std::string& text, const std::string& wh
     out.push_back(v);
   }
   if (out.size() != static_cast<std::size_t>(arm::kNumJoints)) {
-    throw ConfigError(fmt::format("{}: {} numbers, expected 8 joint commands in [0, 1] (the "
-                                  "genome: angle = (g - 0.5) pi)",
-                                  where, out.size()));
+    throw ConfigError(
+        fmt::format("{}: {} numbers, expected 8 joint commands in [0, 1] (the "
+                    "genome: angle = (g - 0.5) pi)",
+                    where, out.size()));
   }
   for (std::size_t j = 0; j < out.size(); ++j) {
     if (!(out[j] >= 0.0 && out[j] <= 1.0)) {
@@ -220,9 +224,10 @@ std::string default_arm_map() {
 io::MapFile read_arm_map(const std::string& path, const char* flag) {
   io::MapFile map = io::read_map(path);
   if (map.info.robot != "arm" || map.genome_dim != static_cast<std::size_t>(arm::kNumJoints)) {
-    throw ConfigError(fmt::format("{} {}: a {} map with {} parameters, expected an arm map (8 "
-                                  "joint parameters; build one with ite map --robot arm)",
-                                  flag, path, map.info.robot, map.genome_dim));
+    throw ConfigError(
+        fmt::format("{} {}: a {} map with {} parameters, expected an arm map (8 "
+                    "joint parameters; build one with ite map --robot arm)",
+                    flag, path, map.info.robot, map.genome_dim));
   }
   if (map.elites.empty()) {
     throw ConfigError(fmt::format("{} {}: the map has no entries", flag, path));
@@ -249,8 +254,9 @@ void run_arm_map(const ArmMapOptions& opt) {
   std::optional<io::MapFile> checkpoint;
   if (!opt.resume.empty()) {
     if (!opt.config.empty() || opt.seed_given || !opt.out.empty()) {
-      throw ConfigError("ite map --resume DIR: the run's settings come from DIR/config.toml; "
-                        "only --evals and --threads may be given");
+      throw ConfigError(
+          "ite map --resume DIR: the run's settings come from DIR/config.toml; "
+          "only --evals and --threads may be given");
     }
     load_arm_config(dir / "config.toml", config);
     checkpoint = read_arm_map(dir.string(), "--resume");
@@ -269,9 +275,10 @@ void run_arm_map(const ArmMapOptions& opt) {
       config.seed = opt.seed;
     }
     if (std::filesystem::exists(dir / "map.toml")) {
-      throw ConfigError(fmt::format("--out {}: already holds a map; continue it with --resume {} "
-                                    "or choose another directory",
-                                    dir.string(), dir.string()));
+      throw ConfigError(
+          fmt::format("--out {}: already holds a map; continue it with --resume {} "
+                      "or choose another directory",
+                      dir.string(), dir.string()));
     }
   }
   if (opt.evals > 0) {
@@ -341,11 +348,11 @@ void run_arm_map(const ArmMapOptions& opt) {
   WorkerPool<arm::ArmEvaluator> pool(opt.threads,
                                      [] { return std::make_unique<arm::ArmEvaluator>(); });
   if (!opt.quiet) {
-    fmt::print(stderr, "ite map: arm ({} x {} cells, polynomial mutation eta {}, rate {}), {} "
+    fmt::print(stderr,
+               "ite map: arm ({} x {} cells, polynomial mutation eta {}, rate {}), {} "
                "threads, seed {}, budget {} evaluations{}, writing {}\n",
                config.cells_per_dim, config.cells_per_dim, config.polynomial.eta,
-               config.polynomial.mutation_rate, pool.num_threads(), config.seed,
-               config.evaluations,
+               config.polynomial.mutation_rate, pool.num_threads(), config.seed, config.evaluations,
                checkpoint ? fmt::format(", resumed at {}", me.num_evaluations()) : "",
                dir.string());
   }
@@ -368,7 +375,8 @@ void run_arm_map(const ArmMapOptions& opt) {
     const auto now = std::chrono::steady_clock::now();
     if (!opt.quiet && (now - last_print > std::chrono::seconds(1) || last)) {
       last_print = now;
-      fmt::print(stderr, "{}{:>10}/{} evals ({:5.1f}%) | coverage {:5.1f}% | best {:.4f} | mean "
+      fmt::print(stderr,
+                 "{}{:>10}/{} evals ({:5.1f}%) | coverage {:5.1f}% | best {:.4f} | mean "
                  "{:.4f} | {:.1f} s{}",
                  tty ? "\r" : "", me.num_evaluations(), config.evaluations,
                  100.0 * static_cast<double>(me.num_evaluations())
@@ -380,7 +388,8 @@ void run_arm_map(const ArmMapOptions& opt) {
   }
   if (!opt.quiet) {
     const qd::ArchiveStats s = me.archive().stats();
-    fmt::print(stderr, "ite map: done: {} evaluations, {} elites ({:.1f}% of {} cells), best "
+    fmt::print(stderr,
+               "ite map: done: {} evaluations, {} elites ({:.1f}% of {} cells), best "
                "{:.4f} rad^2, median {:.4f} rad^2; map in {}\n",
                me.num_evaluations(), s.num_elites, 100.0 * s.coverage, grid.num_cells(),
                s.best_fitness, s.median_fitness, dir.string());
@@ -413,8 +422,9 @@ void run_arm_eval(const ArmEvalOptions& opt) {
     }
   }
   if (genomes.empty()) {
-    throw ConfigError("ite eval --robot arm: give a controller with --params \"g0 ... g7\" (8 "
-                      "values in [0, 1]) or --params-file FILE");
+    throw ConfigError(
+        "ite eval --robot arm: give a controller with --params \"g0 ... g7\" (8 "
+        "values in [0, 1]) or --params-file FILE");
   }
   arm::ArmEvaluator evaluator(damage);
   for (const std::vector<double>& genome : genomes) {
@@ -434,9 +444,10 @@ void run_arm_eval(const ArmEvalOptions& opt) {
       for (const double a : actual) {
         angles += fmt::format(" {:.1f}", a * 180.0 / std::numbers::pi);
       }
-      fmt::print("arm ({}): end effector ({:.4f}, {:.4f}) m, joint angles (deg){}, performance "
-                 "-variance = {:.5f} rad^2\n",
-                 damage.to_string(), e.descriptor[0], e.descriptor[1], angles, e.fitness);
+      fmt::print(
+          "arm ({}): end effector ({:.4f}, {:.4f}) m, joint angles (deg){}, performance "
+          "-variance = {:.5f} rad^2\n",
+          damage.to_string(), e.descriptor[0], e.descriptor[1], angles, e.fitness);
     }
   }
 }
@@ -457,8 +468,11 @@ struct ArmAdaptRun {
   arm::Point best_position;
 };
 
-ArmAdaptRun adapt_once(const ArmAdaptOptions& opt, const adapt::Repertoire& repertoire,
-                       const arm::Damage& damage, const arm::Point& target, int trials,
+ArmAdaptRun adapt_once(const ArmAdaptOptions& opt,
+                       const adapt::Repertoire& repertoire,
+                       const arm::Damage& damage,
+                       const arm::Point& target,
+                       int trials,
                        std::string& csv) {
   std::unique_ptr<adapt::Adapter> adapter;
   if (opt.method == "ite") {
@@ -467,12 +481,13 @@ ArmAdaptRun adapt_once(const ArmAdaptOptions& opt, const adapt::Repertoire& repe
     adapter = std::make_unique<adapt::BoParams>(arm::bo_config(trials), Rng::derive(opt.seed, 1));
   }
   if (!opt.quiet) {
-    fmt::print(stderr, "ite adapt: {} on the arm ({}), target ({}, {}) m, up to {} trials, stop "
+    fmt::print(stderr,
+               "ite adapt: {} on the arm ({}), target ({}, {}) m, up to {} trials, stop "
                "within {} m\n",
                opt.method, damage.to_string(), target.x_m, target.y_m, trials,
                arm::kSuccessDistanceM);
-    fmt::print(stderr, "{:>5} {:>6} {:>9} {:>8} {:>9} {:>9}  {}\n", "trial", "cell",
-               "predicted", "stddev", "distance", "best", "stop test");
+    fmt::print(stderr, "{:>5} {:>6} {:>9} {:>8} {:>9} {:>9}  {}\n", "trial", "cell", "predicted",
+               "stddev", "distance", "best", "stop test");
   }
   bool stopped = false;
   while (!adapter->should_stop() && !stopped) {
@@ -489,13 +504,13 @@ ArmAdaptRun adapt_once(const ArmAdaptOptions& opt, const adapt::Repertoire& repe
                  p.cell_index >= 0 ? std::to_string(p.cell_index) : "-",
                  std::isfinite(p.mean) ? fmt::format("{:.4f}", p.mean) : "-",
                  std::isfinite(p.stddev) ? fmt::format("{:.4f}", p.stddev) : "-", -performance,
-                 -t.best_observed, t.best_observed, stopped ? ">=" : "<",
-                 arm::kSuccessDistanceM, stopped ? "  -> stop" : "");
+                 -t.best_observed, t.best_observed, stopped ? ">=" : "<", arm::kSuccessDistanceM,
+                 stopped ? "  -> stop" : "");
     }
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", damage.to_string(), k,
-                       p.entry_index, p.cell_index, p.prior, p.mean, p.stddev, p.ucb, tip.x_m,
-                       tip.y_m, -performance, -t.best_observed, stopped ? 1 : 0, target.x_m,
-                       target.y_m);
+    csv +=
+        fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", damage.to_string(), k,
+                    p.entry_index, p.cell_index, p.prior, p.mean, p.stddev, p.ucb, tip.x_m, tip.y_m,
+                    -performance, -t.best_observed, stopped ? 1 : 0, target.x_m, target.y_m);
     if (!opt.trace.empty()) {
       write_file_atomically(opt.trace, csv);
     }
@@ -512,7 +527,8 @@ ArmAdaptRun adapt_once(const ArmAdaptOptions& opt, const adapt::Repertoire& repe
   run.best_descriptor = best.proposal.descriptor;
   run.best_position = arm::end_effector(damage.apply(arm::angles_of_genome(best.proposal.genome)));
   if (!opt.quiet) {
-    fmt::print(stderr, "ite adapt: {} after {} trials; best: trial {}, {:.4f} m from the target "
+    fmt::print(stderr,
+               "ite adapt: {} after {} trials; best: trial {}, {:.4f} m from the target "
                "(end effector at ({:.4f}, {:.4f}))\n",
                stopped ? "reached the target" : "budget used", run.trials, run.best_trial,
                -run.best_performance, run.best_position.x_m, run.best_position.y_m);
@@ -520,8 +536,10 @@ ArmAdaptRun adapt_once(const ArmAdaptOptions& opt, const adapt::Repertoire& repe
   return run;
 }
 
-nlohmann::ordered_json run_json(const ArmAdaptOptions& opt, const ArmAdaptRun& run,
-                                const arm::Point& target, const std::string& map_path) {
+nlohmann::ordered_json run_json(const ArmAdaptOptions& opt,
+                                const ArmAdaptRun& run,
+                                const arm::Point& target,
+                                const std::string& map_path) {
   nlohmann::ordered_json j;
   j["robot"] = "arm";
   j["method"] = opt.method;
@@ -548,19 +566,21 @@ void run_arm_adapt(const ArmAdaptOptions& options) {
     opt.method = "bo";
   }
   if (opt.method != "ite" && opt.method != "bo") {
-    throw ConfigError(fmt::format("--method '{}': the arm adapts with ite (M-BOA on the map) or "
-                                  "bo (GP-UCB in the 8-D joint space)",
-                                  opt.method));
+    throw ConfigError(
+        fmt::format("--method '{}': the arm adapts with ite (M-BOA on the map) or "
+                    "bo (GP-UCB in the 8-D joint space)",
+                    opt.method));
   }
   if (opt.trials < 0 || opt.trials > 100000) {
-    throw ConfigError(fmt::format("--trials {}: expected a number of trials in 1..100000",
-                                  opt.trials));
+    throw ConfigError(
+        fmt::format("--trials {}: expected a number of trials in 1..100000", opt.trials));
   }
   const int trials = opt.trials > 0 ? opt.trials : arm::kDefaultMaxTrials;
   if (!opt.damage_set.empty() && opt.damage_set != "paper") {
-    throw ConfigError(fmt::format("--damage-set '{}': expected 'paper' (the 14 conditions of "
-                                  "Extended Data Fig. 7b)",
-                                  opt.damage_set));
+    throw ConfigError(
+        fmt::format("--damage-set '{}': expected 'paper' (the 14 conditions of "
+                    "Extended Data Fig. 7b)",
+                    opt.damage_set));
   }
   if (!opt.damage_set.empty() && !opt.damages.empty()) {
     throw ConfigError("--damage-set paper runs its own 14 conditions: do not give --damage too");

@@ -3,24 +3,24 @@
 // (condition, replicate) cell is saved in DIR/cells/ as it finishes and skipped on restart.
 // Outputs in DIR: raw.csv, summary.csv (per condition), summary.json and figures (PNG, SVG).
 // Experiments: `arm` (Extended Data Fig. 7: IT&E against plain BO on the 14 arm damages).
-#include <unistd.h>
-
-#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <array>
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
-#include <fmt/core.h>
 #include <fstream>
 #include <limits>
-#include <optional>
 #include <memory>
 #include <mutex>
-#include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
 
 #include "apps/ite/arm_commands.hpp"
 #include "apps/ite/commands.hpp"
@@ -78,12 +78,11 @@ constexpr const char* kRawHeader =
     "condition_index,condition,replicate,method,target_x_m,target_y_m,success,"
     "trials_to_success,distance_after_trials_m,trials\n";
 
-std::string row_text(int condition, const std::string& name, int replicate, const CellRow& row,
-                     int trials) {
-  return fmt::format("{},\"{}\",{},{},{},{},{},{},{},{}\n", condition, name, replicate,
-                     row.method, row.target.x_m, row.target.y_m,
-                     row.trials_to_success > 0 ? 1 : 0, row.trials_to_success,
-                     row.final_distance_m, trials);
+std::string row_text(
+    int condition, const std::string& name, int replicate, const CellRow& row, int trials) {
+  return fmt::format("{},\"{}\",{},{},{},{},{},{},{},{}\n", condition, name, replicate, row.method,
+                     row.target.x_m, row.target.y_m, row.trials_to_success > 0 ? 1 : 0,
+                     row.trials_to_success, row.final_distance_m, trials);
 }
 
 // the rows of a finished cell file, or nothing when it is missing or incomplete
@@ -108,11 +107,11 @@ std::optional<std::vector<std::string>> read_cell(const std::filesystem::path& p
 
 void run_arm_experiment(const ExperimentOptions& opt, const ArmExperimentOptions& arm_opt) {
   if (opt.scale != "small" && opt.scale != "paper") {
-    throw ConfigError(fmt::format("--scale '{}': expected small (3 replicates) or paper (15)",
-                                  opt.scale));
+    throw ConfigError(
+        fmt::format("--scale '{}': expected small (3 replicates) or paper (15)", opt.scale));
   }
-  const int replicates = arm_opt.replicates > 0 ? arm_opt.replicates
-                                                : (opt.scale == "paper" ? 15 : 3);
+  const int replicates =
+      arm_opt.replicates > 0 ? arm_opt.replicates : (opt.scale == "paper" ? 15 : 3);
   if (arm_opt.replicates < 0 || replicates > 10000) {
     throw ConfigError(fmt::format("--replicates {}: expected 1..10000", arm_opt.replicates));
   }
@@ -142,12 +141,12 @@ void run_arm_experiment(const ExperimentOptions& opt, const ArmExperimentOptions
     }
     for (const char* key : {"experiment", "trials", "seed", "map_fingerprint"}) {
       if (!old.contains(key) || old[key] != manifest[key]) {
-        throw ConfigError(fmt::format("--out {}: holds an experiment with {} = {}, this run has "
-                                      "{}; choose another directory (or the same settings to "
-                                      "resume)",
-                                      dir.string(), key,
-                                      old.contains(key) ? old[key].dump() : "(missing)",
-                                      manifest[key].dump()));
+        throw ConfigError(
+            fmt::format("--out {}: holds an experiment with {} = {}, this run has "
+                        "{}; choose another directory (or the same settings to "
+                        "resume)",
+                        dir.string(), key, old.contains(key) ? old[key].dump() : "(missing)",
+                        manifest[key].dump()));
       }
     }
   } else {
@@ -161,6 +160,7 @@ void run_arm_experiment(const ExperimentOptions& opt, const ArmExperimentOptions
     int replicate{0};
     std::filesystem::path path;
   };
+
   std::vector<Cell> all;
   std::vector<std::size_t> pending;
   for (int c = 0; c < static_cast<int>(conditions.size()); ++c) {
@@ -174,12 +174,12 @@ void run_arm_experiment(const ExperimentOptions& opt, const ArmExperimentOptions
   }
   const int num_threads = resolve_num_threads(opt.threads);
   if (!opt.quiet) {
-    fmt::print(stderr, "ite experiment arm: {} conditions x {} replicates, IT&E (map {}, {} "
+    fmt::print(stderr,
+               "ite experiment arm: {} conditions x {} replicates, IT&E (map {}, {} "
                "entries) vs BO in the joint space, {} trials, {} threads; {} of {} cells to run "
                "({} done), writing {}\n",
                conditions.size(), replicates, map_path, map.elites.size(), arm_opt.trials,
-               num_threads, pending.size(), all.size(), all.size() - pending.size(),
-               dir.string());
+               num_threads, pending.size(), all.size(), all.size() - pending.size(), dir.string());
   }
   const bool tty = isatty(fileno(stderr)) != 0;
   std::atomic<std::size_t> num_done{0};
@@ -188,11 +188,13 @@ void run_arm_experiment(const ExperimentOptions& opt, const ArmExperimentOptions
       pending.size(), num_threads, [] { return std::make_unique<int>(0); },
       [&](int& /*state*/, std::size_t k) {
         const Cell& cell = all[pending[k]];
-        const arm::DamageCondition& condition = conditions[static_cast<std::size_t>(cell.condition)];
+        const arm::DamageCondition& condition =
+            conditions[static_cast<std::size_t>(cell.condition)];
         // one seed per (condition, replicate): results do not depend on the thread count
-        const std::uint64_t cell_seed = Rng::splitmix64(
-            Rng::splitmix64(opt.seed) ^ (static_cast<std::uint64_t>(cell.condition) << 32U
-                                         | static_cast<std::uint64_t>(cell.replicate)));
+        const std::uint64_t cell_seed =
+            Rng::splitmix64(Rng::splitmix64(opt.seed)
+                            ^ (static_cast<std::uint64_t>(cell.condition) << 32U
+                               | static_cast<std::uint64_t>(cell.replicate)));
         const arm::Point target = arm::experiment_target(condition.damage, cell_seed);
         const adapt::Repertoire repertoire = arm::target_repertoire(map.elites, target);
         std::string text = kRawHeader;
@@ -223,11 +225,13 @@ void run_arm_experiment(const ExperimentOptions& opt, const ArmExperimentOptions
 
   // gather: raw.csv, summary.csv, summary.json
   std::string raw = kRawHeader;
+
   struct Stats {
     std::vector<double> trials;    // failures count as trials + 1
     std::vector<double> distance;  // after all trials
     int successes{0};
   };
+
   std::vector<std::array<Stats, 2>> per_condition(conditions.size());
   std::array<Stats, 2> overall;
   for (const Cell& cell : all) {
@@ -292,7 +296,8 @@ void run_arm_experiment(const ExperimentOptions& opt, const ArmExperimentOptions
                       {(dir / "raw.csv").string(), (dir / "arm_experiment").string()});
   }
   if (!opt.quiet) {
-    fmt::print(stderr, "ite experiment arm: IT&E reached the target (5 cm) in {:.0f}% of {} runs "
+    fmt::print(stderr,
+               "ite experiment arm: IT&E reached the target (5 cm) in {:.0f}% of {} runs "
                "(median {} trials), BO in {:.0f}% (median {} trials); median distance after {} "
                "trials {:.3f} m vs {:.3f} m; results in {}{}\n",
                100.0 * overall[0].successes / n, all.size(), median(overall[0].trials),

@@ -198,8 +198,9 @@ TEST(MboaTest, StopValueReplacesTheRatioRule) {
   EXPECT_EQ(mboa.result().trace[0].stop_threshold, 0.95);
   EXPECT_FALSE(mboa.result().trace[0].stop_met);
   EXPECT_FALSE(mboa.should_stop());
-  ASSERT_EQ(mboa.propose().entry_index, 0);  // UCB ≈ 0.9017 > 0.25
-  mboa.observe(0.95);  // at equality: stop
+  // UCB ≈ 0.9017 > 0.25; then an observation at the stop value itself: stop
+  ASSERT_EQ(mboa.propose().entry_index, 0);
+  mboa.observe(0.95);
   EXPECT_TRUE(mboa.result().trace[1].stop_met);
   EXPECT_TRUE(mboa.should_stop());
   EXPECT_EQ(mboa.result().stop_reason, StopReason::kCriterionMet);

@@ -1,16 +1,16 @@
 // End-to-end tests of `--robot arm` (ite map, eval, adapt, map info) and `ite experiment arm`.
-#include "apps/cli_runner.hpp"
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <unistd.h>
+
+#include "apps/cli_runner.hpp"
 
 namespace {
 
@@ -52,11 +52,12 @@ TEST(ArmCliTest, EvalReportsTheHandComputedPose) {
   EXPECT_NEAR(j["end_effector"][1].get<double>(), 0.0, 1e-12);
   EXPECT_NEAR(j["performance"].get<double>(), -std::pow(M_PI / 2, 2) * 7 / 64, 1e-12);
   // stuck joint 0 at 45 degrees ignores the command
-  const CliRun s = run_cli("eval --robot arm --json --damage stuck:0 "
-                           "--params '1 0.5 0.5 0.5 0.5 0.5 0.5 0.5'");
+  const CliRun s = run_cli(
+      "eval --robot arm --json --damage stuck:0 "
+      "--params '1 0.5 0.5 0.5 0.5 0.5 0.5 0.5'");
   ASSERT_EQ(s.exit_code, 0) << s.err;
-  EXPECT_NEAR(nlohmann::json::parse(s.out)["end_effector"][0].get<double>(),
-              -0.62 / std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(nlohmann::json::parse(s.out)["end_effector"][0].get<double>(), -0.62 / std::sqrt(2.0),
+              1e-12);
 }
 
 TEST(ArmCliTest, BadInputNamesTheFlagValueAndExpectation) {
@@ -79,8 +80,8 @@ TEST(ArmCliTest, BadInputNamesTheFlagValueAndExpectation) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("--target '0.3': expected two numbers X,Y"));
   // a hexapod map is not an arm map
-  r = run_cli("adapt --robot arm --map " + std::string(ITE_SOURCE_DIR) +
-              "/data/maps/hexapod_duty --quiet");
+  r = run_cli("adapt --robot arm --map " + std::string(ITE_SOURCE_DIR)
+              + "/data/maps/hexapod_duty --quiet");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("a hexapod map with 36 parameters, expected an arm map"));
   r = run_cli("map info --robot hexapod " + std::string(ITE_SOURCE_DIR) + "/data/maps/arm");
@@ -99,8 +100,8 @@ TEST(ArmCliTest, BadInputNamesTheFlagValueAndExpectation) {
 
 TEST(ArmCliTest, MapBuildsResumesAndReportsItsRobot) {
   const fs::path dir = temp_dir("map");
-  CliRun r = run_cli("map --robot arm --evals 20000 --seed 4 --quiet --threads 2 --out " +
-                     dir.string());
+  CliRun r =
+      run_cli("map --robot arm --evals 20000 --seed 4 --quiet --threads 2 --out " + dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   r = run_cli("map info --json --robot arm " + dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -134,8 +135,10 @@ TEST(ArmCliTest, MapBuildsResumesAndReportsItsRobot) {
 
 TEST(ArmCliTest, AdaptReachesTheTargetAndReportsTheDocumentedFields) {
   const fs::path trace = temp_dir("trace.csv");
-  const CliRun r = run_cli("adapt --robot arm --damage offset:3 --target -0.2,0.4 --quiet --json "
-                           "--trace " + trace.string());
+  const CliRun r = run_cli(
+      "adapt --robot arm --damage offset:3 --target -0.2,0.4 --quiet --json "
+      "--trace "
+      + trace.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   for (const char* key : {"trials", "stopped", "best_performance", "distance", "best_params"}) {
@@ -146,8 +149,8 @@ TEST(ArmCliTest, AdaptReachesTheTargetAndReportsTheDocumentedFields) {
   EXPECT_LE(j["distance"].get<double>(), 0.05);
   EXPECT_EQ(j["distance"].get<double>(), -j["best_performance"].get<double>());
   // the best controller, evaluated independently on the damaged arm, is that close
-  const CliRun e = run_cli("eval --robot arm --json --damage offset:3 --params '" +
-                           params_text(j["best_params"]) + "'");
+  const CliRun e = run_cli("eval --robot arm --json --damage offset:3 --params '"
+                           + params_text(j["best_params"]) + "'");
   ASSERT_EQ(e.exit_code, 0) << e.err;
   const auto tip = nlohmann::json::parse(e.out)["end_effector"];
   EXPECT_NEAR(std::hypot(tip[0].get<double>() + 0.2, tip[1].get<double>() - 0.4),
@@ -161,18 +164,22 @@ TEST(ArmCliTest, AdaptReachesTheTargetAndReportsTheDocumentedFields) {
 TEST(ArmCliTest, ExperimentIsResumableAndIndependentOfTheThreadCount) {
   const fs::path one = temp_dir("exp1");
   const fs::path two = temp_dir("exp2");
-  CliRun r = run_cli("experiment arm --replicates 2 --trials 10 --threads 1 --quiet --json "
-                     "--no-figures --out " + one.string());
+  CliRun r = run_cli(
+      "experiment arm --replicates 2 --trials 10 --threads 1 --quiet --json "
+      "--no-figures --out "
+      + one.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["conditions"], 14);
   EXPECT_EQ(j["replicates"], 2);
-  for (const char* key : {"ite_success_rate", "bo_success_rate", "ite_median_trials",
-                          "bo_median_trials"}) {
+  for (const char* key :
+       {"ite_success_rate", "bo_success_rate", "ite_median_trials", "bo_median_trials"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
-  r = run_cli("experiment arm --replicates 2 --trials 10 --threads 2 --quiet --json "
-              "--no-figures --out " + two.string());
+  r = run_cli(
+      "experiment arm --replicates 2 --trials 10 --threads 2 --quiet --json "
+      "--no-figures --out "
+      + two.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(read_file(one / "raw.csv"), read_file(two / "raw.csv"));
   // 14 x 2 cells x 2 methods + a header
@@ -182,14 +189,14 @@ TEST(ArmCliTest, ExperimentIsResumableAndIndependentOfTheThreadCount) {
   const fs::path kept = one / "cells" / "c00_r0000.csv";
   const auto kept_time = fs::last_write_time(kept);
   fs::remove(one / "cells" / "c05_r0001.csv");
-  r = run_cli("experiment arm --replicates 2 --trials 10 --quiet --no-figures --out " +
-              one.string());
+  r = run_cli("experiment arm --replicates 2 --trials 10 --quiet --no-figures --out "
+              + one.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(read_file(one / "raw.csv"), raw);
   EXPECT_EQ(fs::last_write_time(kept), kept_time);
   // other settings in the same directory are refused
-  r = run_cli("experiment arm --replicates 2 --trials 12 --quiet --no-figures --out " +
-              one.string());
+  r = run_cli("experiment arm --replicates 2 --trials 12 --quiet --no-figures --out "
+              + one.string());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("holds an experiment with trials = 10"));
   const std::string summary = read_file(one / "summary.csv");
@@ -200,8 +207,7 @@ TEST(ArmCliTest, ExperimentIsResumableAndIndependentOfTheThreadCount) {
 
 TEST(ArmCliTest, ExperimentWritesTheFigures) {
   const fs::path dir = temp_dir("expfig");
-  const CliRun r = run_cli("experiment arm --scale small --trials 5 --quiet --out " +
-                           dir.string());
+  const CliRun r = run_cli("experiment arm --scale small --trials 5 --quiet --out " + dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_GT(fs::file_size(dir / "arm_experiment.png"), 10000u);
   EXPECT_THAT(read_file(dir / "arm_experiment.svg"), HasSubstr("<svg"));

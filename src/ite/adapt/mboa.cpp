@@ -124,8 +124,7 @@ void Mboa::observe(double value) {
   // may throw NumericalError; the posterior is then unchanged and the proposal still pending
   posterior_.add_observation(pending_->entry_index, value);
   const double max_mean = posterior_.mean().maxCoeff();
-  const double threshold =
-      config_.stop_value ? *config_.stop_value : config_.stop_ratio * max_mean;
+  const double threshold = config_.stop_value ? *config_.stop_value : config_.stop_ratio * max_mean;
   detail::append_trial(result_, std::move(*pending_), value, max_mean, threshold);
   pending_.reset();
   const double best = result_.best().observed;

@@ -20,15 +20,15 @@ namespace ite::adapt {
 struct MboaConfig {
   double ucb_kappa{0.05};  ///< κ in UCB = μ + κσ; finite, ≥ 0
   double stop_ratio{0.9};  ///< stop when best observed ≥ ratio · max μ; in (0, 1]
-  /// When set, replaces the ratio rule by an absolute one: stop when best observed ≥ this value
-  /// (performance units; finite). The arm uses −0.05: within 5 cm of the target (docs/arm.md).
-  std::optional<double> stop_value{};
   int max_trials{20};      ///< the trial budget; ≥ 1
   /// σ_n², the observation noise (squared performance units); finite and > 0, because M-BOA can
   /// test the same entry twice and without noise a repeat makes K singular
   double noise_variance{0.001};
   /// Matérn 5/2 with ℓ = 0.4 (descriptor units) and σ_f² = 1; no hyper-parameter fitting
   gp::Kernel kernel{gp::Matern52{.length_scale = 0.4, .signal_variance = 1.0}};
+  /// When set, replaces the ratio rule by an absolute one: stop when best observed ≥ this value
+  /// (performance units; finite). The arm uses −0.05: within 5 cm of the target (docs/arm.md).
+  std::optional<double> stop_value{};
 
   /// @throws ite::ConfigError naming the field, its value and the expectation
   void validate() const;
@@ -104,7 +104,8 @@ void save_state(const std::filesystem::path& path, const MboaState& state);
 /// every entry incrementally (`CandidatePosterior`: 15,625 new kernel values and O(n_entries ·
 /// n_trials) work per trial, no per-proposal prediction). The session stops (`should_stop()`)
 /// once best observed ≥ stop_ratio · max μ (over all entries, after the last observation) — or,
-/// when `stop_value` is set, once best observed ≥ stop_value — or after max_trials trials. `result().best()` is the best tested entry.
+/// when `stop_value` is set, once best observed ≥ stop_value — or after max_trials trials.
+/// `result().best()` is the best tested entry.
 ///
 /// Repeats: if the UCB argmax is an entry already tested, it is proposed and tested again; each
 /// observation is an independent noisy measurement (two observations y₁, y₂ at one entry act

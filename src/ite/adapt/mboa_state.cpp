@@ -180,10 +180,9 @@ MboaState MboaState::from_json(std::string_view text) {
   }
 
   MboaState state;
-  const Json& config_json =
-      object_with_keys(root.at("config"), "config",
-                       {"ucb_kappa", "stop_ratio", "max_trials", "noise_variance", "kernel"},
-                       {"stop_value"});
+  const Json& config_json = object_with_keys(
+      root.at("config"), "config",
+      {"ucb_kappa", "stop_ratio", "max_trials", "noise_variance", "kernel"}, {"stop_value"});
   state.config.ucb_kappa = number_at(config_json, "config", "ucb_kappa");
   state.config.stop_ratio = number_at(config_json, "config", "stop_ratio");
   const std::int64_t max_trials = integer_at(config_json, "config", "max_trials");

@@ -73,8 +73,7 @@ TEST(ArmAdaptTest, IteNeedsFewerTrialsThanPlainBoOnThePapersConditions) {
       const adapt::Repertoire repertoire = target_repertoire(elites, target);
       const RunResult ite =
           run_adaptation(Method::kIte, &repertoire, conditions[c].damage, target, seed);
-      const RunResult bo =
-          run_adaptation(Method::kBo, nullptr, conditions[c].damage, target, seed);
+      const RunResult bo = run_adaptation(Method::kBo, nullptr, conditions[c].damage, target, seed);
       ite_trials.push_back(ite.trials_to_success > 0 ? ite.trials_to_success : kNoSuccess);
       bo_trials.push_back(bo.trials_to_success > 0 ? bo.trials_to_success : kNoSuccess);
       ite_successes += static_cast<int>(ite.trials_to_success > 0);
@@ -96,11 +95,12 @@ TEST(ArmAdaptTest, IteNeedsFewerTrialsThanPlainBoOnThePapersConditions) {
   RecordProperty("bo_median_trials", bo_trials[mid]);
   RecordProperty("ite_successes", ite_successes);
   RecordProperty("bo_successes", bo_successes);
-  std::printf("%zu runs: IT&E %d successes, median %d trials, mean distance %.4f m; BO %d "
-              "successes, median %d trials, mean distance %.4f m\n",
-              ite_trials.size(), ite_successes, ite_trials[mid],
-              ite_distance / static_cast<double>(ite_trials.size()), bo_successes, bo_trials[mid],
-              bo_distance / static_cast<double>(ite_trials.size()));
+  std::printf(
+      "%zu runs: IT&E %d successes, median %d trials, mean distance %.4f m; BO %d "
+      "successes, median %d trials, mean distance %.4f m\n",
+      ite_trials.size(), ite_successes, ite_trials[mid],
+      ite_distance / static_cast<double>(ite_trials.size()), bo_successes, bo_trials[mid],
+      bo_distance / static_cast<double>(ite_trials.size()));
   EXPECT_LT(ite_trials[mid], bo_trials[mid]);
   EXPECT_GE(ite_successes, bo_successes);
   EXPECT_LT(ite_distance, bo_distance);  // mean accuracy after 30 trials

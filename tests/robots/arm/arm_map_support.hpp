@@ -38,10 +38,11 @@ inline qd::BatchEvaluate evaluate_on(int num_threads) {
   };
 }
 
-inline std::unique_ptr<qd::MapElites> build_map(std::uint64_t evaluations, std::uint64_t seed,
+inline std::unique_ptr<qd::MapElites> build_map(std::uint64_t evaluations,
+                                                std::uint64_t seed,
                                                 int num_threads = 1) {
-  auto me = std::make_unique<qd::MapElites>(map_config(seed), qd::Grid(grid_config()),
-                                            map_emitter());
+  auto me =
+      std::make_unique<qd::MapElites>(map_config(seed), qd::Grid(grid_config()), map_emitter());
   me->run(evaluate_on(num_threads), evaluations);
   return me;
 }

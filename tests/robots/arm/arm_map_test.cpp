@@ -74,10 +74,11 @@ TEST(ArmMapTest, FixedSeedMapCoversTheReachableCellsBetterThanRandomSampling) {
   EXPECT_GT(tip->fitness, -0.05);
   RecordProperty("num_elites", static_cast<int>(num_elites));
   RecordProperty("num_random_cells", static_cast<int>(random_cells.size()));
-  std::printf("arm map, seed 1, %d evaluations: %lld elites; random controllers (x5): %zu cells; "
-              "tip cell fitness %.4f\n",
-              static_cast<int>(kBudget), static_cast<long long>(num_elites), random_cells.size(),
-              tip->fitness);
+  std::printf(
+      "arm map, seed 1, %d evaluations: %lld elites; random controllers (x5): %zu cells; "
+      "tip cell fitness %.4f\n",
+      static_cast<int>(kBudget), static_cast<long long>(num_elites), random_cells.size(),
+      tip->fitness);
 }
 
 TEST(ArmMapTest, SameArchiveWithOneAndTwoThreads) {

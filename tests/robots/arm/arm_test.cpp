@@ -18,7 +18,7 @@ using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
 
 constexpr double kPi = std::numbers::pi;
-constexpr double kTolerance = 1e-12;  // closed forms, a few roundings
+constexpr double kTolerance = 1e-12;      // closed forms, a few roundings
 constexpr double kReachTolerance = 1e-3;  // the numerical closest-point search, m
 
 JointAngles all(double a) {
@@ -88,8 +88,11 @@ TEST(ArmKinematicsTest, GenomeMapsLinearlyOntoTheJointRange) {
   EXPECT_DOUBLE_EQ(a[4], kPi / 4);
   EXPECT_THAT([] { (void)angles_of_genome(std::vector<double>(7, 0.5)); },
               ThrowsMessage<std::invalid_argument>(HasSubstr("7 values, expected 8")));
-  EXPECT_THAT([] { (void)angles_of_genome(std::vector<double>{0.5, 0.5, 1.5, 0, 0, 0, 0, 0}); },
-              ThrowsMessage<std::invalid_argument>(HasSubstr("genome[2] = 1.5")));
+  EXPECT_THAT(
+      [] {
+        (void)angles_of_genome(std::vector<double>{0.5, 0.5, 1.5, 0, 0, 0, 0, 0});
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("genome[2] = 1.5")));
 }
 
 TEST(ArmKinematicsTest, AngleVarianceIsThePopulationVariance) {
@@ -153,8 +156,9 @@ TEST(ArmDamageTest, ParsesCombinationsAndRoundTripsTheText) {
 }
 
 TEST(ArmDamageTest, BadFlagsNameTheValueAndTheExpectation) {
-  EXPECT_THAT([] { (void)parse_damages({"broken:2"}); },
-              ThrowsMessage<ConfigError>(HasSubstr("--damage 'broken:2': unknown damage 'broken'")));
+  EXPECT_THAT(
+      [] { (void)parse_damages({"broken:2"}); },
+      ThrowsMessage<ConfigError>(HasSubstr("--damage 'broken:2': unknown damage 'broken'")));
   EXPECT_THAT([] { (void)parse_damages({"stuck:8"}); },
               ThrowsMessage<ConfigError>(HasSubstr("joint '8' is not in 0..7")));
   EXPECT_THAT([] { (void)parse_damages({"offset:-1"}); },
@@ -165,8 +169,11 @@ TEST(ArmDamageTest, BadFlagsNameTheValueAndTheExpectation) {
               ThrowsMessage<ConfigError>(HasSubstr("angle 'abc' is not a number of degrees")));
   EXPECT_THAT([] { (void)parse_damages({"stuck:2:100"}); },
               ThrowsMessage<ConfigError>(HasSubstr("angle = 100 degrees, expected in [-90, 90]")));
-  EXPECT_THAT([] { (void)parse_damages({"stuck:2", "offset:2"}); },
-              ThrowsMessage<ConfigError>(HasSubstr("joint 2 is damaged twice")));
+  EXPECT_THAT(
+      [] {
+        (void)parse_damages({"stuck:2", "offset:2"});
+      },
+      ThrowsMessage<ConfigError>(HasSubstr("joint 2 is damaged twice")));
   EXPECT_THAT([] { (void)parse_damages({"stuck:2,"}); },
               ThrowsMessage<ConfigError>(HasSubstr("an empty damage")));
 }
@@ -197,10 +204,16 @@ TEST(ArmReachTest, FindsAReachablePointAndRejectsAnUnreachableOne) {
   // straight down at 0.6 m: the first link points up (joint 0 within +-90), and the arm would
   // need to turn back through 180 degrees while keeping 0.6 of its 0.62 m
   EXPECT_GT(closest_reachable(Point{0.0, -0.6}).distance_m, 0.05);
-  EXPECT_THAT([] { check_reachable(Point{0.0, -0.6}); },
-              ThrowsMessage<ConfigError>(HasSubstr("--target 0,-0.6: out of reach")));
-  EXPECT_THAT([] { check_reachable(Point{0.5, 0.5}); },
-              ThrowsMessage<ConfigError>(HasSubstr("0.707 m from the base; the arm is 0.62 m")));
+  EXPECT_THAT(
+      [] {
+        check_reachable(Point{0.0, -0.6});
+      },
+      ThrowsMessage<ConfigError>(HasSubstr("--target 0,-0.6: out of reach")));
+  EXPECT_THAT(
+      [] {
+        check_reachable(Point{0.5, 0.5});
+      },
+      ThrowsMessage<ConfigError>(HasSubstr("0.707 m from the base; the arm is 0.62 m")));
 }
 
 TEST(ArmReachTest, DamagedReachIsWithinTheIntactReach) {

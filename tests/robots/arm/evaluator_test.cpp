@@ -56,10 +56,16 @@ TEST(ArmGridTest, SquareAroundTheBaseWithUniformBins) {
 
 TEST(ArmAdaptationTest, RepertoirePriorIsMinusTheDistanceOfTheDescriptorToTheTarget) {
   std::vector<qd::Elite> elites(2);
-  elites[0] = qd::Elite{.genome = std::vector<double>(8, 0.5), .fitness = -0.1,
-                        .descriptor = {0.0, 0.62}, .cell_index = 3, .evaluation_index = 0};
-  elites[1] = qd::Elite{.genome = std::vector<double>(8, 0.25), .fitness = -0.2,
-                        .descriptor = {0.3, 0.2}, .cell_index = 9, .evaluation_index = 1};
+  elites[0] = qd::Elite{.genome = std::vector<double>(8, 0.5),
+                        .fitness = -0.1,
+                        .descriptor = {0.0, 0.62},
+                        .cell_index = 3,
+                        .evaluation_index = 0};
+  elites[1] = qd::Elite{.genome = std::vector<double>(8, 0.25),
+                        .fitness = -0.2,
+                        .descriptor = {0.3, 0.2},
+                        .cell_index = 9,
+                        .evaluation_index = 1};
   const adapt::Repertoire r = target_repertoire(elites, Point{0.0, 0.2});
   EXPECT_NEAR(r.prior(0), -0.42, kTolerance);
   EXPECT_NEAR(r.prior(1), -0.3, kTolerance);

@@ -2,9 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 #include <limits>
 #include <memory>
+
+#include <fmt/format.h>
 
 #include "ite/core/check.hpp"
 #include "ite/core/rng.hpp"
@@ -57,7 +58,8 @@ adapt::Repertoire target_repertoire(std::span<const qd::Elite> elites, const Poi
   return {std::move(descriptors), std::move(priors), std::move(genomes), std::move(cells)};
 }
 
-double reach_performance(std::span<const double> genome, const Damage& damage,
+double reach_performance(std::span<const double> genome,
+                         const Damage& damage,
                          const Point& target) {
   return -distance(end_effector(damage.apply(angles_of_genome(genome))), target);
 }

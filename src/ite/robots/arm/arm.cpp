@@ -1,11 +1,12 @@
 #include "ite/robots/arm/arm.hpp"
 
 #include <algorithm>
-#include <limits>
 #include <charconv>
 #include <cmath>
-#include <fmt/format.h>
+#include <limits>
 #include <string>
+
+#include <fmt/format.h>
 
 #include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
@@ -48,10 +49,11 @@ bool parse_int(const std::string& text, int& out) {
 }
 
 [[noreturn]] void bad_damage(std::string_view spec, const std::string& problem) {
-  throw ConfigError(fmt::format("--damage '{}': {}; expected stuck:J[:DEG] or offset:J[:DEG] "
-                                "with J a joint in 0..7 (counted from the base) and DEG in "
-                                "degrees (default 45), e.g. stuck:5 or offset:2:30",
-                                spec, problem));
+  throw ConfigError(
+      fmt::format("--damage '{}': {}; expected stuck:J[:DEG] or offset:J[:DEG] "
+                  "with J a joint in 0..7 (counted from the base) and DEG in "
+                  "degrees (default 45), e.g. stuck:5 or offset:2:30",
+                  spec, problem));
 }
 
 JointDamage parse_one(std::string_view spec) {
@@ -59,8 +61,8 @@ JointDamage parse_one(std::string_view spec) {
   std::size_t start = 0;
   while (true) {
     const std::size_t colon = spec.find(':', start);
-    parts.push_back(trim(spec.substr(start, colon == std::string_view::npos ? colon
-                                                                            : colon - start)));
+    parts.push_back(
+        trim(spec.substr(start, colon == std::string_view::npos ? colon : colon - start)));
     if (colon == std::string_view::npos) {
       break;
     }
@@ -94,9 +96,9 @@ std::string Damage::to_string() const {
   }
   std::string out;
   for (const JointDamage& d : joints) {
-    out += fmt::format("{}{}:{}:{}", out.empty() ? "" : ",",
-                       d.kind == JointDamage::Kind::kStuck ? "stuck" : "offset", d.joint,
-                       d.angle_deg);
+    out +=
+        fmt::format("{}{}:{}:{}", out.empty() ? "" : ",",
+                    d.kind == JointDamage::Kind::kStuck ? "stuck" : "offset", d.joint, d.angle_deg);
   }
   return out;
 }
@@ -106,21 +108,21 @@ void Damage::validate() const {
   for (const JointDamage& d : joints) {
     const char* kind = d.kind == JointDamage::Kind::kStuck ? "stuck" : "offset";
     if (d.joint < 0 || d.joint >= kNumJoints) {
-      throw ConfigError(fmt::format("arm damage {}: joint = {}, expected a joint in 0..7", kind,
-                                    d.joint));
+      throw ConfigError(
+          fmt::format("arm damage {}: joint = {}, expected a joint in 0..7", kind, d.joint));
     }
     const double limit = d.kind == JointDamage::Kind::kStuck ? 90.0 : 180.0;
     if (!std::isfinite(d.angle_deg) || std::abs(d.angle_deg) > limit) {
-      throw ConfigError(fmt::format("arm damage {}:{}: angle = {} degrees, expected in [-{}, {}]{}",
-                                    kind, d.joint, d.angle_deg, limit, limit,
-                                    d.kind == JointDamage::Kind::kStuck
-                                        ? " (a stuck joint stays within its range)"
-                                        : ""));
+      throw ConfigError(fmt::format(
+          "arm damage {}:{}: angle = {} degrees, expected in [-{}, {}]{}", kind, d.joint,
+          d.angle_deg, limit, limit,
+          d.kind == JointDamage::Kind::kStuck ? " (a stuck joint stays within its range)" : ""));
     }
     if (seen[static_cast<std::size_t>(d.joint)]) {
-      throw ConfigError(fmt::format("arm damage: joint {} is damaged twice, expected at most one "
-                                    "damage per joint",
-                                    d.joint));
+      throw ConfigError(
+          fmt::format("arm damage: joint {} is damaged twice, expected at most one "
+                      "damage per joint",
+                      d.joint));
     }
     seen[static_cast<std::size_t>(d.joint)] = true;
   }
@@ -281,9 +283,8 @@ Reach closest_reachable(const Point& target, const Damage& damage) {
       }
     }
     if (d < best.distance_m) {
-      best = Reach{.end_effector = end_effector(damage.apply(command)),
-                   .angles = command,
-                   .distance_m = d};
+      best = Reach{
+          .end_effector = end_effector(damage.apply(command)), .angles = command, .distance_m = d};
     }
   }
   return best;
@@ -295,9 +296,10 @@ Point parse_target(std::string_view text) {
   Point p;
   if (comma == std::string::npos || !parse_double(trim(s.substr(0, comma)), p.x_m)
       || !parse_double(trim(s.substr(comma + 1)), p.y_m)) {
-    throw ConfigError(fmt::format("--target '{}': expected two numbers X,Y in m (e.g. "
-                                  "--target 0.3,0.4)",
-                                  s));
+    throw ConfigError(
+        fmt::format("--target '{}': expected two numbers X,Y in m (e.g. "
+                    "--target 0.3,0.4)",
+                    s));
   }
   return p;
 }
@@ -305,17 +307,18 @@ Point parse_target(std::string_view text) {
 void check_reachable(const Point& target, double tolerance_m) {
   const double r = std::hypot(target.x_m, target.y_m);
   if (r > kTotalLengthM) {
-    throw ConfigError(fmt::format("--target {},{}: out of reach, {:.3f} m from the base; the arm "
-                                  "is {} m long",
-                                  target.x_m, target.y_m, r, kTotalLengthM));
+    throw ConfigError(
+        fmt::format("--target {},{}: out of reach, {:.3f} m from the base; the arm "
+                    "is {} m long",
+                    target.x_m, target.y_m, r, kTotalLengthM));
   }
   const Reach reach = closest_reachable(target);
   if (reach.distance_m > tolerance_m) {
-    throw ConfigError(fmt::format("--target {},{}: out of reach of the arm (joints within +-90 "
-                                  "degrees); the closest reachable point is ({:.3f}, {:.3f}), "
-                                  "{:.3f} m away",
-                                  target.x_m, target.y_m, reach.end_effector.x_m,
-                                  reach.end_effector.y_m, reach.distance_m));
+    throw ConfigError(fmt::format(
+        "--target {},{}: out of reach of the arm (joints within +-90 "
+        "degrees); the closest reachable point is ({:.3f}, {:.3f}), "
+        "{:.3f} m away",
+        target.x_m, target.y_m, reach.end_effector.x_m, reach.end_effector.y_m, reach.distance_m));
   }
 }
 

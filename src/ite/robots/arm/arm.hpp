@@ -38,7 +38,7 @@ struct Point {
 struct JointDamage {
   enum class Kind { kStuck, kOffset };
   Kind kind{Kind::kStuck};
-  int joint{0};                          ///< 0..7, counted from the base
+  int joint{0};                         ///< 0..7, counted from the base
   double angle_deg{kDefaultDamageDeg};  ///< stuck angle (within ±90) or offset (within ±180)
 
   friend bool operator==(const JointDamage&, const JointDamage&) = default;

@@ -1,7 +1,8 @@
 #include "ite/robots/arm/evaluator.hpp"
 
-#include <fmt/format.h>
 #include <utility>
+
+#include <fmt/format.h>
 
 #include "ite/core/error.hpp"
 
