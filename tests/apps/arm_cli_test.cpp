@@ -98,6 +98,30 @@ TEST(ArmCliTest, BadInputNamesTheFlagValueAndExpectation) {
   EXPECT_THAT(r.err, HasSubstr("--damage-set 'all': expected 'paper'"));
 }
 
+TEST(ArmCliTest, MapConfigErrorsNameTheFileKeyAndValue) {
+  const fs::path dir = temp_dir("config");
+  fs::create_directories(dir);
+  {
+    std::ofstream(dir / "typo.toml") << "[map]\nevaluations = 1000\n[emitter]\netta = 10.0\n";
+    std::ofstream(dir / "bad.toml") << "[emitter]\nmutation_rate = 1.5\n";
+    std::ofstream(dir / "hexapod.toml") << "[map]\nrobot = \"hexapod\"\n";
+  }
+  CliRun r = run_cli("map --robot arm --quiet --config " + (dir / "typo.toml").string() + " --out "
+                     + (dir / "out").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("typo.toml:4: unknown key 'emitter.etta'"));
+  r = run_cli("map --robot arm --quiet --evals 100 --config " + (dir / "bad.toml").string()
+              + " --out " + (dir / "out").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("mutation_rate = 1.5"));
+  r = run_cli("map --robot arm --quiet --evals 100 --config " + (dir / "hexapod.toml").string()
+              + " --out " + (dir / "out").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("map.robot = 'hexapod', expected 'arm'"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "map.toml"));
+  fs::remove_all(dir);
+}
+
 TEST(ArmCliTest, MapBuildsResumesAndReportsItsRobot) {
   const fs::path dir = temp_dir("map");
   CliRun r =
