@@ -1,11 +1,13 @@
 #pragma once
-// `--robot arm` for `ite map`, `ite eval` and `ite adapt` (docs/arm.md). The existing commands
-// parse their flags and dispatch here; the arm has no physics engine.
+// `--robot arm` for `ite map`, `ite eval` and `ite adapt` (docs/arm.md): the existing commands
+// parse their flags and dispatch here; the arm has no physics engine. And `ite experiment arm`.
 
 #include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include <CLI/CLI.hpp>
 
 #include "ite/io/map_io.hpp"
 
@@ -58,6 +60,9 @@ struct ArmAdaptOptions {
 
 /// Adapts the damaged arm to reach a target with M-BOA (or plain BO).
 void run_arm_adapt(const ArmAdaptOptions& options);
+
+/// Adds `ite experiment arm` under the `ite experiment` command.
+void add_arm_experiment(CLI::App& experiment);
 
 /// The shipped arm map: $ITE_DATA_DIR/maps/arm, else the source tree's data/maps/arm.
 [[nodiscard]] std::string default_arm_map();

@@ -17,9 +17,6 @@ void add_eval_command(CLI::App& app);
 /// Adds `ite adapt` (simulated damage).
 void add_adapt_command(CLI::App& app);
 
-/// Adds `ite experiment` (and its experiments: `ite experiment arm`).
-void add_experiment_command(CLI::App& app);
-
 /// Adds `ite map` (and `ite map info|import|export`).
 void add_map_command(CLI::App& app, Distributed& dist);
 

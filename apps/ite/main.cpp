@@ -4,6 +4,7 @@
 #include <fmt/core.h>
 #include <string>
 
+#include "apps/ite/arm_commands.hpp"
 #include "apps/ite/commands.hpp"
 #include "apps/ite/distributed.hpp"
 #include "ite/core/error.hpp"
@@ -19,7 +20,10 @@ int main(int argc, char** argv) {
   ite::app::add_eval_command(app);
   ite::app::add_map_command(app, dist);
   ite::app::add_adapt_command(app);
-  ite::app::add_experiment_command(app);
+  CLI::App* experiment = app.add_subcommand(
+      "experiment", "The paper's experiments: raw CSV, summary.json, figures and a report");
+  experiment->require_subcommand(1);
+  ite::app::add_arm_experiment(*experiment);
   const std::string rank =
       dist.size() > 1 ? fmt::format(" (rank {} of {})", dist.rank(), dist.size()) : "";
   int code = 0;

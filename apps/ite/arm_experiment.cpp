@@ -1,8 +1,7 @@
-// `ite experiment`: the paper's experiments as one command each, with common flags
-// (--scale small|paper, --out DIR, --threads T, --json), resumable: every finished
-// (condition, replicate) cell is saved in DIR/cells/ as it finishes and skipped on restart.
-// Outputs in DIR: raw.csv, summary.csv (per condition), summary.json and figures (PNG, SVG).
-// Experiments: `arm` (Extended Data Fig. 7: IT&E against plain BO on the 14 arm damages).
+// `ite experiment arm` (Extended Data Fig. 7: IT&E against plain BO on the 14 arm damages), with
+// the experiments' common flags (--scale small|paper, --out DIR, --threads T, --json); resumable:
+// every finished (condition, replicate) cell is saved in DIR/cells/ as it finishes and skipped on
+// restart. Outputs in DIR: raw.csv, summary.csv (per condition), summary.json and figures.
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -23,7 +22,6 @@
 #include <unistd.h>
 
 #include "apps/ite/arm_commands.hpp"
-#include "apps/ite/commands.hpp"
 #include "apps/ite/python_figures.hpp"
 #include "ite/adapt/repertoire.hpp"
 #include "ite/core/atomic_file.hpp"
@@ -118,7 +116,7 @@ void run_arm_experiment(const ExperimentOptions& opt, const ArmExperimentOptions
   if (arm_opt.trials < 1 || arm_opt.trials > 10000) {
     throw ConfigError(fmt::format("--trials {}: expected 1..10000", arm_opt.trials));
   }
-  const std::filesystem::path dir = opt.out.empty() ? "experiment_arm" : opt.out;
+  const std::filesystem::path dir = opt.out.empty() ? "experiments/arm" : opt.out;
   const std::string map_path = arm_opt.map.empty() ? default_arm_map() : arm_opt.map;
   const io::MapFile map = read_arm_map(map_path);
   const std::uint64_t fingerprint = adapt::Repertoire::from_elites(map.elites).fingerprint();
@@ -313,7 +311,8 @@ void run_arm_experiment(const ExperimentOptions& opt, const ArmExperimentOptions
 // the common flags of every experiment
 void add_common_flags(CLI::App* cmd, ExperimentOptions& opt) {
   cmd->add_option("--scale", opt.scale, "small (quick) or paper (the paper's replicates)");
-  cmd->add_option("--out", opt.out, "output directory (resumable: finished cells are kept)");
+  cmd->add_option("--out", opt.out,
+                  "output folder (default experiments/arm; resumable: finished cells are kept)");
   cmd->add_option("--threads", opt.threads, "worker threads (default: all cores)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--seed", opt.seed, "the experiment's seed (each cell derives its own)");
@@ -324,18 +323,15 @@ void add_common_flags(CLI::App* cmd, ExperimentOptions& opt) {
 
 }  // namespace
 
-void add_experiment_command(CLI::App& app) {
-  CLI::App* cmd =
-      app.add_subcommand("experiment", "Run one of the paper's experiments (resumable)");
-  cmd->require_subcommand(1);
-
+void add_arm_experiment(CLI::App& experiment) {
   auto opt = std::make_shared<ExperimentOptions>();
   auto arm_opt = std::make_shared<ArmExperimentOptions>();
-  CLI::App* arm_cmd = cmd->add_subcommand(
+  CLI::App* arm_cmd = experiment.add_subcommand(
       "arm", "The arm (Extended Data Fig. 7): IT&E vs plain BO on the 14 damage conditions");
   add_common_flags(arm_cmd, *opt);
   arm_cmd->add_option("--replicates", arm_opt->replicates,
-                      "replicates per condition (default: 15 at --scale paper, 3 at small)");
+                      "replicates per condition (default: 15 at --scale paper, the default, "
+                      "3 at small)");
   arm_cmd->add_option("--trials", arm_opt->trials, "trials per run (default 30)");
   arm_cmd->add_option("--map", arm_opt->map, "the arm map (default: the shipped data/maps/arm)");
   arm_cmd->callback([opt, arm_opt] { run_arm_experiment(*opt, *arm_opt); });
