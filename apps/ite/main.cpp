@@ -4,6 +4,7 @@
 #include <fmt/core.h>
 #include <string>
 
+#include "apps/ite/arm_commands.hpp"
 #include "apps/ite/commands.hpp"
 #include "apps/ite/distributed.hpp"
 #include "apps/ite/hexapod_experiments.hpp"
@@ -25,6 +26,7 @@ int main(int argc, char** argv) {
       "experiment", "The paper's experiments: raw CSV, summary.json, figures and a report");
   experiment->require_subcommand(1);
   ite::app::add_hexapod_experiments(*experiment, dist);
+  ite::app::add_arm_experiment(*experiment);
 #ifdef ITE_WITH_RENDER
   ite::app::add_render_command(app);
 #endif

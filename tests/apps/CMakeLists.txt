@@ -21,3 +21,7 @@ endif()
 ite_add_test(NAME experiment_cli_test SOURCES experiment_cli_test.cpp
              LIBS ite::core nlohmann_json::nlohmann_json LABELS integration)
 add_dependencies(experiment_cli_test ite)
+ite_add_test(NAME arm_cli_test SOURCES arm_cli_test.cpp LIBS ite::core nlohmann_json::nlohmann_json
+             LABELS integration)
+add_dependencies(arm_cli_test ite)
+target_compile_definitions(arm_cli_test PRIVATE ITE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
