@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "apps/ite/commands.hpp"
+#include "apps/ite/physics_option.hpp"
 #include "ite/core/atomic_file.hpp"
 #include "ite/core/error.hpp"
 #include "ite/core/parallel.hpp"
@@ -20,7 +21,7 @@
 #include "ite/robots/hexapod/evaluator.hpp"
 #include "ite/robots/hexapod/model.hpp"
 #include "ite/robots/hexapod/params_io.hpp"
-#include "ite/sim/ode/ode_plant.hpp"
+#include "ite/sim/physics.hpp"
 
 namespace ite::app {
 
@@ -41,6 +42,7 @@ struct EvalOptions {
   std::string variant{"map"};
   double dt_s{0.0};
   std::string telemetry;
+  std::string physics{"ode"};
 };
 
 /// The telemetry of one trial as CSV, one row per physics step.
@@ -160,13 +162,19 @@ void run_eval(const EvalOptions& opt) {
   } else {
     throw ConfigError(fmt::format("--variant '{}': expected 'map' or 'adaptation'", opt.variant));
   }
+  PhysicsChoice physics = resolve_physics(opt.physics);
   sim::WorldConfig world;
-  if (opt.dt_s != 0.0) {
+  if (opt.dt_s != 0.0 && physics.physics == sim::Physics::kMujoco) {
+    // MuJoCo: the physics step under the unchanged 0.015 s control step
+    physics.mujoco.timestep_s = mujoco_dt_flag_s(opt.dt_s);
+  } else if (opt.dt_s != 0.0) {
     // the same protocol and the same contact spring and damper at another step
     world = world.with_contact_time_step(config.dt_s, opt.dt_s);
     config = config.with_time_step(opt.dt_s);
   }
+  config = config.for_physics(physics.physics);
   world.slope_rad = slope_rad;
+  const sim::PlantFactory factory = physics.factory();
   const sim::RobotModel model = hx::build_model(hx::HexapodParams{}, damage);
 
   std::vector<std::array<double, hx::kNumParams>> params;
@@ -204,12 +212,12 @@ void run_eval(const EvalOptions& opt) {
   }
   std::vector<hx::TrialResult> results;
   if (!opt.telemetry.empty()) {
-    hx::HexapodEvaluator evaluator(model, world, config);
+    hx::HexapodEvaluator evaluator(model, world, config, factory);
     hx::Telemetry telemetry;
     results.push_back(evaluator.run(params[0], &telemetry));
     write_file_atomically(opt.telemetry, telemetry_csv(telemetry));
   } else {
-    results = hx::evaluate_all(model, world, config, params, num_threads, on_done);
+    results = hx::evaluate_all(model, world, config, params, num_threads, on_done, factory);
   }
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -220,7 +228,7 @@ void run_eval(const EvalOptions& opt) {
     }
   } else {
     fmt::print("hexapod on {} ({} simulator), damage: {}, slope {} deg\n",
-               sim::ode::engine_version(),
+               sim::engine_version(physics.physics),
                config.variant == hx::EvalConfig::Variant::kMapCreation ? "2015 map-creation"
                                                                        : "2015 adaptation",
                damage.to_string(), opt.slope_deg);
@@ -284,10 +292,12 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--dt", opt->dt_s,
                   "physics step in s (default: the 2015 simulator's 0.015; for convergence "
                   "studies: it must divide 0.03; contacts stay sampled every 0.03 s and the "
-                  "contact's spring and damper constants are kept)");
+                  "contact's spring and damper constants are kept). With --physics mujoco: "
+                  "MuJoCo's step (default 0.005) under the 0.015 s control step");
   cmd->add_option("--telemetry", opt->telemetry,
                   "write the trial's signals (body pose and velocity, foot contacts and forces, "
                   "joint angles and torques, every step) to this CSV file; one controller only");
+  add_physics_option(*cmd, opt->physics);
   cmd->add_flag("--json", opt->json, "one JSON object per controller and line");
   cmd->add_flag("--quiet", opt->quiet, "no progress on stderr");
   cmd->add_flag("--bench", opt->bench, "report timing (evaluations per second) on stderr");

@@ -6,6 +6,7 @@
 
 #include "apps/ite/commands.hpp"
 #include "apps/ite/distributed.hpp"
+#include "apps/ite/physics_option.hpp"
 #include "ite/core/error.hpp"
 #include "ite/core/version.hpp"
 
@@ -19,6 +20,7 @@ int main(int argc, char** argv) {
   ite::app::add_eval_command(app);
   ite::app::add_map_command(app, dist);
   ite::app::add_adapt_command(app);
+  ite::app::add_model_command(app);
   const std::string rank =
       dist.size() > 1 ? fmt::format(" (rank {} of {})", dist.rank(), dist.size()) : "";
   int code = 0;

@@ -1,5 +1,6 @@
 #include "ite/robots/hexapod/evaluator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
 #include <mutex>
@@ -83,6 +84,19 @@ EvalConfig EvalConfig::with_time_step(double new_dt_s) const {
   c.final_settle.num_still_steps =
       static_cast<int>(std::lround(final_settle.num_still_steps / ratio));
   c.final_settle.max_steps = static_cast<int>(std::lround(final_settle.max_steps / ratio));
+  return c;
+}
+
+EvalConfig EvalConfig::for_physics(sim::Physics physics) const {
+  EvalConfig c = *this;
+  if (physics == sim::Physics::kMujoco) {
+    const double dt = 0.015;
+    const double ratio = dt / initial_settle.dt_s;
+    c.initial_settle.dt_s = dt;
+    c.initial_settle.threshold_m = initial_settle.threshold_m * ratio;
+    c.initial_settle.num_still_steps =
+        std::max(1, static_cast<int>(std::lround(initial_settle.num_still_steps / ratio)));
+  }
   return c;
 }
 

@@ -11,6 +11,7 @@
 #include "ite/robots/hexapod/controller.hpp"
 #include "ite/robots/hexapod/damage.hpp"
 #include "ite/robots/hexapod/model.hpp"
+#include "ite/sim/physics.hpp"
 #include "ite/sim/plant.hpp"
 #include "ite/sim/robot_model.hpp"
 #include "ite/sim/settle.hpp"
@@ -49,6 +50,11 @@ struct EvalConfig {
   /// same rest speed over the same time. For convergence studies (the 2015 step is 0.015 s).
   /// @throws ite::ConfigError if dt_s is not positive or 0.03 s is not a multiple of it
   [[nodiscard]] EvalConfig with_time_step(double new_dt_s) const;
+
+  /// This protocol on another engine: unchanged for ODE. MuJoCo steps at least one physics step
+  /// (5 ms) per `step()`, so its initial settle uses the control step, 0.015 s, with the same
+  /// rest speed (1 cm/s) held for the same 0.1 s (docs/mujoco.md).
+  [[nodiscard]] EvalConfig for_physics(sim::Physics physics) const;
 };
 
 /// Everything recorded during one trial, for descriptors beyond the duty factor. One sample per
@@ -92,8 +98,7 @@ struct TrialResult {
   [[nodiscard]] bool alive() const { return status == Status::kAlive; }
 };
 
-using PlantFactory =
-    std::function<std::unique_ptr<sim::Plant>(const sim::RobotModel&, const sim::WorldConfig&)>;
+using PlantFactory = sim::PlantFactory;
 
 /// The ODE backend (the 2015 simulator).
 [[nodiscard]] PlantFactory ode_plant_factory();
