@@ -3,3 +3,7 @@ if(NOT ITE_SANITIZE)
   ite_add_test(NAME step_allocation_test SOURCES step_allocation_test.cpp LIBS ite::hexapod
                LABELS unit)
 endif()
+if(ITE_WITH_MUJOCO)
+  ite_add_test(NAME mujoco_plant_test SOURCES mujoco_plant_test.cpp
+               LIBS ite::hexapod PkgConfig::ODE mujoco::mujoco Threads::Threads LABELS unit)
+endif()

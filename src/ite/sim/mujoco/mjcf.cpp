@@ -92,7 +92,9 @@ class Writer {
     } else {
       const Joint& j = model_.joints[static_cast<std::size_t>(pj)];
       const Eigen::Vector3d anchor = b.orientation.conjugate() * (j.anchor_m - b.position_m);
-      const Eigen::Vector3d axis = b.orientation.conjugate() * j.axis;
+      // the ODE backend's servo angle (its Euler motor's) grows for a rotation of the child about
+      // -axis: MuJoCo's hinge gets -axis so that angles, targets and stops mean the same
+      const Eigen::Vector3d axis = b.orientation.conjugate() * (-j.axis);
       out += fmt::format(
           "{}  <joint name=\"{}\" type=\"hinge\" pos=\"{}\" axis=\"{}\" limited=\"true\" "
           "range=\"{} {}\" damping=\"{}\" armature=\"{}\"/>\n",

@@ -35,7 +35,8 @@ struct MujocoConfig {
 /// (range = the joint's stops; powered joints get damping = servo kv and an unlimited `<motor>`
 /// whose control is kv * joint velocity + clip(kv (omega - joint velocity), +-torque limit)), and a ground plane tilted by the slope. Collision filter (contype/conaffinity):
 /// the ground touches everything; limbs touch other limbs (a collision event) but not themselves
-/// or the base. Joint angles are relative to the construction pose (qpos0 = 0).
+/// or the base. Joint angles are relative to the construction pose (qpos0 = 0) and, as in the
+/// ODE backend, positive for a rotation of the child about -axis (the MJCF hinge axis is -axis).
 /// @throws std::invalid_argument if the model is invalid or not a tree (each non-base body must
 ///         be the child of exactly one joint); ite::ConfigError if a config is invalid
 [[nodiscard]] std::string to_mjcf(const RobotModel& model, const WorldConfig& world,

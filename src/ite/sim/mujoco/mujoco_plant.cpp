@@ -106,6 +106,8 @@ class MujocoPlant final : public Plant {
     angles_.assign(nj, 0.0);
     torques_.assign(nj, 0.0);
     applied_.assign(nj, 0.0);
+    omega_.assign(nj, 0.0);
+    pending_angles_.assign(nj, 0.0);
     foot_contact_.assign(static_cast<std::size_t>(std::max(model_.num_limbs, 1)), 0);
     foot_force_.assign(foot_contact_.size(), Eigen::Vector3d::Zero());
     mj_resetData(m_, d_);
@@ -138,8 +140,8 @@ class MujocoPlant final : public Plant {
     std::fill(foot_contact_.begin(), foot_contact_.end(), 0);
     std::fill(foot_force_.begin(), foot_force_.end(), Eigen::Vector3d::Zero());
     std::fill(targets_.begin(), targets_.end(), 0.0);
-    std::fill(angles_.begin(), angles_.end(), 0.0);
     std::fill(torques_.begin(), torques_.end(), 0.0);
+    read_angles();
   }
 
   void set_targets(std::span<const double> targets_rad) override {
@@ -154,13 +156,14 @@ class MujocoPlant final : public Plant {
     flags_ = {};
     std::fill(foot_contact_.begin(), foot_contact_.end(), 0);
     const long n = std::max(1L, std::lround(dt_s / m_->opt.timestep));
+    update_servo_velocities();
     for (long s = 0; s < n; ++s) {
       if (!state_finite()) {
         return fail("the simulation became unstable (non-finite state)");
       }
       mj_step1(m_, d_);
       scan_contacts(s == 0);
-      update_servos();
+      update_servo_torques();
       mj_step2(m_, d_);
       for (int w = 0; w < mjNWARNING; ++w) {
         if (d_->warning[w].number > 0) {
@@ -242,6 +245,13 @@ class MujocoPlant final : public Plant {
   int num_warnings() const override { return num_warnings_; }
 
  private:
+  void read_angles() {
+    for (std::size_t j = 0; j < qpos_adr_.size(); ++j) {
+      angles_[j] = d_->qpos[qpos_adr_[j]];
+      pending_angles_[j] = angles_[j];
+    }
+  }
+
   StepResult fail(std::string why) {
     broken_ = true;
     return {false, std::move(why)};
@@ -288,27 +298,49 @@ class MujocoPlant final : public Plant {
     }
   }
 
-  /// servo torque tau = clip(kv (omega - v), +-limit): the joint's damping kv is integrated
-  /// implicitly by MuJoCo (-kv v_next); the motor adds kv v + clip(...), so that
-  /// tau = clip(kv (omega - v)) - kv (v_next - v), which tends to the clipped servo as dt -> 0
-  void update_servos() {
+  /// The position loop runs once per `step()` on the angle read at the start of the previous
+  /// step, as the 2015 simulator's servo read ODE's angle from the previous step:
+  /// omega = clip(gain (target - angle), +-max velocity), held over the MuJoCo steps.
+  void update_servo_velocities() {
     const ServoConfig& servo = world_.servo;
-    const double kv = config_.servo_kv_nm_s;
     for (std::size_t j = 0; j < qpos_adr_.size(); ++j) {
-      const double angle = d_->qpos[qpos_adr_[j]];
-      angles_[j] = angle;
+      angles_[j] = pending_angles_[j];
+      pending_angles_[j] = d_->qpos[qpos_adr_[j]];
       if (actuator_[j] < 0) {
         continue;
       }
       const Joint& joint = model_.joints[j];
-      double omega = servo.gain_per_s * (targets_[static_cast<std::size_t>(joint.channel)] - angle);
+      double omega =
+          servo.gain_per_s * (targets_[static_cast<std::size_t>(joint.channel)] - angles_[j]);
       omega = std::clamp(omega, -servo.max_velocity_rad_s, servo.max_velocity_rad_s);
       if (std::isnan(omega) || std::abs(omega) < servo.dead_band_rad_s) {
         omega = 0.0;
       }
-      const double v = d_->qvel[dof_adr_[j]];
-      const double tau = std::clamp(kv * (omega - v), -servo.max_torque_nm, servo.max_torque_nm);
-      applied_[j] = kv * v + tau;
+      omega_[j] = omega;
+    }
+  }
+
+  /// The velocity loop, every MuJoCo step: tau = clip(kv (omega - v), +-limit). The joint's
+  /// damping kv is integrated implicitly by MuJoCo (-kv v_next). Unsaturated, the motor adds
+  /// kv omega: tau = kv (omega - v_next). Saturated, it adds the limit plus the damping the
+  /// step is predicted to apply (v_next ~ v + dt limit / M_jj), so that tau ~ the limit.
+  void update_servo_torques() {
+    const ServoConfig& servo = world_.servo;
+    const double kv = config_.servo_kv_nm_s;
+    const double h = m_->opt.timestep;
+    for (std::size_t j = 0; j < qpos_adr_.size(); ++j) {
+      if (actuator_[j] < 0) {
+        continue;
+      }
+      const int dof = dof_adr_[j];
+      const double v = d_->qvel[dof];
+      const double tau = kv * (omega_[j] - v);
+      if (std::abs(tau) <= servo.max_torque_nm) {
+        applied_[j] = kv * omega_[j];
+      } else {
+        const double limit = std::copysign(servo.max_torque_nm, tau);
+        applied_[j] = limit + kv * (v + h * limit / d_->qM[m_->dof_Madr[dof]]);
+      }
       d_->ctrl[actuator_[j]] = applied_[j];
     }
   }
@@ -375,6 +407,8 @@ class MujocoPlant final : public Plant {
   std::vector<double> angles_;
   std::vector<double> torques_;
   std::vector<double> applied_;
+  std::vector<double> omega_;           // the position loop's velocity, per joint
+  std::vector<double> pending_angles_;  // read at this step's start, used at the next
   std::vector<char> foot_contact_;
   std::vector<Eigen::Vector3d> foot_force_;
   ContactFlags flags_;

@@ -42,7 +42,8 @@ class CompiledModel {
 /// Builds a plant on MuJoCo from a robot model: the MJCF of `to_mjcf`, stepped with MuJoCo's
 /// Euler integrator in steps of `config.timestep_s` (`step(dt)` takes round(dt / timestep)
 /// of them, at least one). Each joint's servo is the WorldConfig's velocity servo with the
-/// force limit (docs/mujoco.md). Contacts are scanned after each MuJoCo step: base-ground
+/// force limit: its position loop runs once per `step()` on the angle of the previous step (the
+/// 2015 simulator's timing), its velocity loop every MuJoCo step (docs/mujoco.md, "Servo"). Contacts are scanned after each MuJoCo step: base-ground
 /// raises `base_touched_ground`, limb-limb raises `limbs_collided` (for any of the steps),
 /// foot-ground marks the foot (contacts of the state at the start of `step()`, as in ODE).
 /// A MuJoCo warning (d->warning) or a non-finite state fails the step.
