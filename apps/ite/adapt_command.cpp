@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "apps/ite/commands.hpp"
+#include "apps/ite/physics_option.hpp"
 #include "ite/adapt/bo_no_prior.hpp"
 #include "ite/adapt/bo_params.hpp"
 #include "ite/adapt/mboa.hpp"
@@ -47,6 +48,7 @@ struct AdaptOptions {
   bool external{false};
   std::string log{"ite_adapt_session.json"};
   std::string resume;
+  std::string physics;  ///< empty: the map's
 };
 
 /// the shipped map: $ITE_DATA_DIR/maps/hexapod_duty, else the source tree's data/
@@ -241,9 +243,17 @@ void run_adapt(const AdaptOptions& opt) {
   const sim::RobotModel model = hx::build_model(hx::HexapodParams{}, damage);
   sim::WorldConfig world;
   world.slope_rad = slope_rad;
+  // the simulated robot's physics: the map's unless --physics says otherwise (a reality gap)
+  const PhysicsChoice physics = resolve_physics(opt.physics.empty() ? map.info.physics : opt.physics);
+  if (sim::physics_name(physics.physics) != map.info.physics) {
+    fmt::print(stderr, "warning: reality gap: the map was made with {} physics, the damaged robot "
+               "is simulated with {} (docs/mujoco.md)\n", map.info.physics,
+               sim::physics_name(physics.physics));
+  }
   hx::EvalConfig config;
   config.variant = hx::EvalConfig::Variant::kAdaptation;
-  hx::HexapodEvaluator robot(model, world, config);
+  config = config.for_physics(physics.physics);
+  hx::HexapodEvaluator robot(model, world, config, physics.factory());
   const double reference = robot.run(hx::reference_gait()).fitness_m;
   Rng noise_rng = Rng::derive(opt.seed, 2);
 
@@ -339,6 +349,9 @@ void add_adapt_command(CLI::App& app) {
                   "missing:L | shortened:L[:FACTOR] | unpowered:L | repaired:L; repeatable")
       ->take_all();
   cmd->add_option("--slope", opt->slope_deg, "ground slope in degrees, -20..20");
+  cmd->add_option("--physics", opt->physics,
+                  "physics of the simulated robot: ode or mujoco (default: the map's; another "
+                  "engine than the map's is a reality gap, reported as a warning)");
   cmd->add_option("--seed", opt->seed, "seed of the noise and of the random baselines");
   cmd->add_option("--noise", opt->noise,
                   "paper (each observation x N(0.95, 0.1^2), outside [0, 2.5] m -> 0) or none");

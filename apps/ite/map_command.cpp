@@ -20,6 +20,7 @@
 #include "apps/ite/commands.hpp"
 #include "apps/ite/distributed.hpp"
 #include "apps/ite/map_config.hpp"
+#include "apps/ite/physics_option.hpp"
 #include "ite/core/atomic_file.hpp"
 #include "ite/core/error.hpp"
 #include "ite/core/parallel.hpp"
@@ -30,7 +31,7 @@
 #include "ite/robots/hexapod/descriptor.hpp"
 #include "ite/robots/hexapod/evaluator.hpp"
 #include "ite/robots/hexapod/model.hpp"
-#include "ite/sim/ode/ode_plant.hpp"
+#include "ite/sim/physics.hpp"
 
 namespace ite::app {
 
@@ -40,8 +41,9 @@ namespace hx = ite::robots::hexapod;
 
 /// one worker thread's simulator and its telemetry buffer
 struct Worker {
-  Worker(const sim::RobotModel& model, const sim::WorldConfig& world, const hx::EvalConfig& c)
-      : evaluator(model, world, c) {}
+  Worker(const sim::RobotModel& model, const sim::WorldConfig& world, const hx::EvalConfig& c,
+         const sim::PlantFactory& factory)
+      : evaluator(model, world, c, factory) {}
 
   hx::HexapodEvaluator evaluator;
   hx::Telemetry telemetry;
@@ -64,6 +66,7 @@ struct MapOptions {
   std::string resume;
   bool quiet{false};
   int checkpoint_every{0};
+  std::string physics;
 };
 
 std::string format_duration(double s) {
@@ -140,7 +143,8 @@ io::MapInfo info_of(const MapRunConfig& c) {
   info.damage = hx::parse_damages(c.damage).to_string();
   info.emitter = c.emitter;
   info.code_version = fmt::format("ite {} ({})", ite::version(), ite::git_revision());
-  info.engine = sim::ode::engine_version();
+  info.physics = c.physics;
+  info.engine = sim::engine_version(sim::parse_physics(c.physics, "physics"));
   info.seed = c.seed;
   info.evaluation = {
       {"variant", c.evaluation.variant == hx::EvalConfig::Variant::kMapCreation ? "map"
@@ -157,7 +161,8 @@ void run_map(const MapOptions& opt, Distributed& dist) {
   std::optional<io::MapFile> checkpoint;
   if (!opt.resume.empty()) {
     // everything comes from the run directory; only the budget and the threads may change
-    if (!opt.config.empty() || opt.seed_given || !opt.descriptor.empty() || !opt.out.empty()) {
+    if (!opt.config.empty() || opt.seed_given || !opt.descriptor.empty() || !opt.out.empty()
+        || !opt.physics.empty()) {
       throw ConfigError("ite map --resume DIR: the run's settings come from DIR/config.toml; "
                         "only --evals and --threads may be given");
     }
@@ -183,6 +188,9 @@ void run_map(const MapOptions& opt, Distributed& dist) {
     if (opt.seed_given) {
       config.seed = opt.seed;
     }
+    if (!opt.physics.empty()) {
+      config.physics = opt.physics;
+    }
     if (std::filesystem::exists(dir / "map.toml")) {
       throw ConfigError(fmt::format("--out {}: already holds a map; continue it with --resume {} "
                                     "or choose another directory",
@@ -203,11 +211,18 @@ void run_map(const MapOptions& opt, Distributed& dist) {
 
   const hx::Damage damage = hx::parse_damages(config.damage);
   const sim::RobotModel model = hx::build_model(hx::HexapodParams{}, damage);
-  const sim::WorldConfig world = world_of(config);
+  const sim::Physics physics = sim::parse_physics(config.physics, "--physics");
+  const sim::WorldConfig world = physics == sim::Physics::kOde ? world_of(config) : [&] {
+    sim::WorldConfig w;
+    w.slope_rad = config.slope_deg * std::numbers::pi / 180.0;
+    return w;
+  }();
+  const hx::EvalConfig evaluation = config.evaluation.for_physics(physics);
+  const sim::PlantFactory factory = sim::plant_factory(physics);
   const hx::DescriptorSpec spec = hx::descriptor_spec(config.descriptor);
   const bool telemetry = hx::needs_telemetry(config.descriptor);
   WorkerPool<Worker> pool(opt.threads, [&] {
-    return std::make_unique<Worker>(model, world, config.evaluation);
+    return std::make_unique<Worker>(model, world, evaluation, factory);
   });
 
   // evaluation of one genome, used by every rank
@@ -296,7 +311,7 @@ void run_map(const MapOptions& opt, Distributed& dist) {
   if (!opt.quiet) {
     fmt::print(stderr, "ite map: {} on {} ({}), {} threads x {} rank(s), seed {}, budget {} "
                "evaluations{}, writing {}\n",
-               config.robot, sim::ode::engine_version(), damage.to_string(), pool.num_threads(),
+               config.robot, sim::engine_version(physics), damage.to_string(), pool.num_threads(),
                dist.size(), config.seed, config.evaluations,
                checkpoint ? fmt::format(", resumed at {}", me.num_evaluations()) : "",
                dir.string());
@@ -378,6 +393,7 @@ void run_info(const std::string& path, bool json) {
     j["generations"] = map.info.num_generations;
     j["code_version"] = map.info.code_version;
     j["engine"] = map.info.engine;
+    j["physics"] = map.info.physics;
     fmt::print("{}\n", j.dump());
     return;
   }
@@ -389,7 +405,8 @@ void run_info(const std::string& path, bool json) {
              s.median_fitness, s.mean_fitness);
   fmt::print("  made with   {} evaluations in {} generations, seed {}, {} emitter\n",
              map.info.num_evaluations, map.info.num_generations, map.info.seed, map.info.emitter);
-  fmt::print("  code        {}; {}\n", map.info.code_version, map.info.engine);
+  fmt::print("  code        {}; {} (physics: {})\n", map.info.code_version, map.info.engine,
+             map.info.physics);
   fmt::print("  created     {}\n", map.info.created_utc);
 }
 
@@ -441,6 +458,7 @@ void add_map_command(CLI::App& app, Distributed& dist) {
       ->each([opt](const std::string&) { opt->seed_given = true; });
   cmd->add_option("--out", opt->out, "run directory (map, checkpoints, stats.csv, config)");
   cmd->add_option("--descriptor", opt->descriptor, "behaviour descriptor (default: duty)");
+  add_physics_option(*cmd, opt->physics);
   cmd->add_option("--config", opt->config, "TOML file overlaying the defaults "
                                            "(configs/map_hexapod.toml lists every key)");
   cmd->add_option("--resume", opt->resume, "continue the run in this directory");

@@ -9,6 +9,7 @@
 #include "ite/core/error.hpp"
 #include "ite/robots/hexapod/damage.hpp"
 #include "ite/robots/hexapod/descriptor.hpp"
+#include "ite/sim/physics.hpp"
 
 namespace ite::app {
 
@@ -26,6 +27,11 @@ void MapRunConfig::validate() const {
   };
   if (robot != "hexapod") {
     fail("robot", robot, "'hexapod'");
+  }
+  (void)sim::parse_physics(physics, "map config: physics");
+  if (physics == "mujoco" && evaluation.dt_s != robots::hexapod::EvalConfig{}.dt_s) {
+    fail("evaluation.dt_s", fmt::format("{}", evaluation.dt_s),
+         "0.015 with physics mujoco (the control step; MuJoCo's own step is 5 ms)");
   }
   try {
     (void)hx::descriptor_spec(descriptor);
@@ -59,6 +65,7 @@ void MapRunConfig::validate() const {
 std::string MapRunConfig::to_toml() const {
   toml::table t;
   t.insert("map", toml::table{{"robot", robot},
+                              {"physics", physics},
                               {"descriptor", descriptor},
                               {"evaluations", static_cast<std::int64_t>(evaluations)},
                               {"seed", static_cast<std::int64_t>(seed)},
@@ -210,13 +217,14 @@ void load_map_config(const std::filesystem::path& path, MapRunConfig& c) {
     }
   }
   l.allow("map", {"robot", "descriptor", "evaluations", "seed", "checkpoint_every", "cells",
-                  "cvt_cells", "cvt_samples"});
+                  "cvt_cells", "cvt_samples", "physics"});
   l.allow("map_elites", {"num_random_init", "batch_size"});
   l.allow("archive", {"insertion_rule", "epsilon", "qd_score_offset"});
   l.allow("emitter", {"type", "num_values", "mutation_rate", "eta", "polynomial_mutation_rate",
                       "iso_stddev", "line_stddev"});
   l.allow("evaluation", {"variant", "duration_s", "dt_s", "slope_deg", "damage"});
   l.get("map", "robot", c.robot);
+  l.get("map", "physics", c.physics);
   l.get("map", "descriptor", c.descriptor);
   l.get("map", "evaluations", c.evaluations);
   l.get("map", "seed", c.seed);

@@ -34,6 +34,8 @@ struct MapRunConfig {
   robots::hexapod::EvalConfig evaluation{};
   double slope_deg{0.0};
   std::vector<std::string> damage;
+  /// the physics engine: "ode" (the 2015 simulator) or "mujoco" (map.physics, or --physics)
+  std::string physics{"ode"};
 
   MapRunConfig();
 

@@ -5,3 +5,7 @@ ite_add_test(NAME hexapod_unit_test
 ite_add_test(NAME hexapod_sim_test
   SOURCES hexapod/evaluator_test.cpp hexapod/calibration_test.cpp hexapod/descriptor_test.cpp
   LIBS ite::hexapod Threads::Threads LABELS integration)
+if(ITE_WITH_MUJOCO)
+  ite_add_test(NAME mujoco_convergence_test SOURCES hexapod/mujoco_convergence_test.cpp
+               LIBS ite::hexapod Threads::Threads LABELS slow)
+endif()

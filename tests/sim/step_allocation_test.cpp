@@ -12,6 +12,7 @@
 
 #include "ite/robots/hexapod/controller.hpp"
 #include "ite/robots/hexapod/model.hpp"
+#include "ite/sim/mujoco/mujoco_plant.hpp"
 #include "ite/sim/ode/ode_plant.hpp"
 #include "ite/sim/settle.hpp"
 
@@ -72,6 +73,7 @@ TEST(StepAllocationTest, NoAllocationInTheStepLoopAfterWarmUp) {
   EXPECT_GT(before, 0) << "the counter works";
 }
 
+
 }  // namespace
 }  // namespace ite::sim::ode
 
@@ -106,6 +108,28 @@ TEST(StepAllocationTest, FailedTrialsDoNotLeakTheStepArena) {
   const double leaked = in_use() - before;
   EXPECT_LT(leaked / kFailures, kMaxLeakPerFailureBytes) << leaked << " bytes in total";
 }
+
+#ifdef ITE_WITH_MUJOCO
+TEST(StepAllocationTest, MujocoStepLoopAndResetAllocateNothing) {
+  const RobotModel model = hx::build_model(hx::HexapodParams{}, hx::Damage{});
+  auto plant = mujoco::make_mujoco_plant(model, WorldConfig{}, mujoco::MujocoConfig{});
+  ASSERT_TRUE(settle(*plant, SettleConfig{0.015, 1.5e-4, 7, 1000}).step.ok);
+  plant->capture_initial_state();
+  const hx::HexapodController controller(hx::reference_gait());
+  std::array<double, hx::kNumJoints> targets{};
+  const long before = g_allocations.load();
+  for (int trial = 0; trial < 2; ++trial) {
+    plant->reset();
+    for (int k = 0; k < 334; ++k) {
+      controller.targets(hx::HexapodController::sample_index(0.015f * static_cast<float>(k)),
+                         targets);
+      plant->set_targets(targets);
+      ASSERT_TRUE(plant->step(0.015).ok);
+    }
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0) << "allocations during 2 x 334 steps and resets";
+}
+#endif
 
 }  // namespace
 }  // namespace ite::sim::ode

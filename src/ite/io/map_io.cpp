@@ -249,6 +249,7 @@ void write_map(const std::filesystem::path& dir, const MapFile& map) {
   m.insert("emitter", map.info.emitter);
   m.insert("code_version", map.info.code_version);
   m.insert("engine", map.info.engine);
+  m.insert("physics", map.info.physics);
   m.insert("created_utc", map.info.created_utc.empty() ? now_utc() : map.info.created_utc);
   m.insert("seed", static_cast<std::int64_t>(map.info.seed));
   m.insert("evaluations", static_cast<std::int64_t>(map.info.num_evaluations));
@@ -345,6 +346,11 @@ MapFile read_map(const std::filesystem::path& path) {
   map.info.emitter = h.string_or("map.emitter", "");
   map.info.code_version = h.string_or("map.code_version", "");
   map.info.engine = h.string_or("map.engine", "");
+  map.info.physics = h.string_or("map.physics", "ode");
+  if (map.info.physics != "ode" && map.info.physics != "mujoco") {
+    throw IoError(fmt::format("{}: map.physics = '{}', expected 'ode' or 'mujoco'", where,
+                              map.info.physics));
+  }
   map.info.created_utc = h.string_or("map.created_utc", "");
   constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
   map.info.seed = static_cast<std::uint64_t>(h.integer("map.seed", 0, kMax));

@@ -22,6 +22,8 @@ struct MapInfo {
   std::string emitter{"sampled"};       ///< variation operator
   std::string code_version;             ///< ite version and git revision
   std::string engine;                   ///< physics engine and version
+  /// which physics made the map: "ode" or "mujoco" (maps written before the field read as ode)
+  std::string physics{"ode"};
   std::string created_utc;              ///< ISO 8601, set by write_map when empty
   std::uint64_t seed{0};
   std::uint64_t num_evaluations{0};
