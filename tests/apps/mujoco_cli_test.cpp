@@ -1,0 +1,104 @@
+// End-to-end tests of the MuJoCo backend's command line: `--physics`, `ite model export`, the
+// map's physics field and the reality-gap warning of `ite adapt`.
+#include "apps/cli_runner.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace {
+
+using testing::HasSubstr;
+using ite::test::run_cli;
+
+std::filesystem::path temp_path(const std::string& name) {
+  return std::filesystem::temp_directory_path()
+         / ("ite_mujoco_cli_" + std::to_string(getpid()) + "_" + name);
+}
+
+std::string read(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(MujocoCliTest, EvalWithMujocoWalksTheReferenceGaitForward) {
+  const auto r = run_cli("eval --reference --physics mujoco --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["alive"].get<bool>());
+  EXPECT_GT(j["fitness"].get<double>(), 0.8) << "the tripod gait walks (ODE: 1.27 m)";
+  EXPECT_LT(j["fitness"].get<double>(), 2.0);
+  const auto text = run_cli("eval --reference --physics mujoco");
+  EXPECT_THAT(text.out, HasSubstr("MuJoCo 2.2.2"));
+}
+
+TEST(MujocoCliTest, OdeStaysTheDefault) {
+  const auto a = run_cli("eval --reference --json");
+  const auto b = run_cli("eval --reference --physics ode --json");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  EXPECT_EQ(a.out, b.out);
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(a.out)["fitness"].get<double>(), 1.27)
+      << "the calibrated ODE result is unchanged";
+}
+
+TEST(MujocoCliTest, BadPhysicsAndDtAreClearErrors) {
+  const auto r = run_cli("eval --reference --physics bullet");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--physics 'bullet': expected 'ode' or 'mujoco'"));
+  const auto dt = run_cli("eval --reference --physics mujoco --dt 0.05");
+  EXPECT_EQ(dt.exit_code, 2);
+  EXPECT_THAT(dt.err, HasSubstr("--dt 0.05"));
+  const auto ode_export = run_cli("model export --physics ode --out /tmp/x.xml");
+  EXPECT_EQ(ode_export.exit_code, 2);
+  EXPECT_THAT(ode_export.err, HasSubstr("only mujoco models can be exported"));
+}
+
+TEST(MujocoCliTest, ModelExportWritesTheDamagedRobotOnItsSlope) {
+  const auto path = temp_path("hexapod.xml");
+  const auto r = run_cli("model export --physics mujoco --out " + path.string()
+                         + " --damage missing:1 --slope 10");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string xml = read(path);
+  std::filesystem::remove(path);
+  EXPECT_THAT(xml, HasSubstr("<mujoco model=\"hexapod\">"));
+  EXPECT_THAT(xml, testing::Not(HasSubstr("tibia1")));
+  EXPECT_THAT(xml, HasSubstr("tibia4"));
+  EXPECT_THAT(xml, HasSubstr("axisangle=\"1 0 0 0.17453292519943295\""));  // 10 degrees
+}
+
+TEST(MujocoCliTest, MujocoMapRecordsItsPhysicsAndAdaptWarnsAboutTheGap) {
+  const auto dir = temp_path("map");
+  std::filesystem::remove_all(dir);
+  const auto r = run_cli("map --physics mujoco --evals 200 --threads 2 --quiet --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string toml = read(dir / "map.toml");
+  EXPECT_THAT(toml, HasSubstr("physics = 'mujoco'"));
+  EXPECT_THAT(toml, HasSubstr("engine = 'MuJoCo 2.2.2'"));
+  const auto info = run_cli("map info --json " + dir.string());
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  EXPECT_EQ(nlohmann::json::parse(info.out)["physics"], "mujoco");
+  const auto same = run_cli("adapt --quiet --trials 2 --map " + dir.string());
+  ASSERT_EQ(same.exit_code, 0) << same.err;
+  EXPECT_THAT(same.err, testing::Not(HasSubstr("reality gap")));
+  const auto gap = run_cli("adapt --quiet --trials 2 --physics ode --map " + dir.string());
+  ASSERT_EQ(gap.exit_code, 0) << gap.err;
+  EXPECT_THAT(gap.err, HasSubstr("warning: reality gap: the map was made with mujoco physics, "
+                                 "the damaged robot is simulated with ode"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(MujocoCliTest, MapsWithoutThePhysicsFieldReadAsOde) {
+  const auto info = run_cli(std::string("map info --json ") + ITE_TEST_DATA_DIR
+                            + "/../../data/maps/hexapod_duty");
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  EXPECT_EQ(nlohmann::json::parse(info.out)["physics"], "ode");
+}
+
+}  // namespace
