@@ -1,17 +1,18 @@
 // Hexapod evaluation speed, MuJoCo against ODE on the same controllers, in one run.
-//   build/release/bench/mujoco_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//   build/release/bench/mujoco_bench --benchmark_repetitions=5
+//   --benchmark_report_aggregates_only=true
 // BM_Evaluation/{ode,mujoco}: whole trials of 32 fixed random grid controllers (one evaluator
 // per benchmark thread; ->Threads(2) gives the 2-thread scaling).
 // BM_MujocoBareStepLoop: as many bare mj_step calls as an average MuJoCo trial takes, on the same
 // compiled model, with zero controls: the ratio to BM_Evaluation/mujoco is ite's overhead over
 // MuJoCo (servo, contact scan, checks, controller, settling logic).
-#include <benchmark/benchmark.h>
-
 #include <array>
 #include <cmath>
 #include <memory>
 #include <mutex>
 #include <vector>
+
+#include <benchmark/benchmark.h>
 
 #include "ite/robots/hexapod/evaluator.hpp"
 #include "ite/robots/hexapod/model.hpp"
@@ -54,11 +55,11 @@ hx::HexapodEvaluator& evaluator_for(Physics physics, int thread_index) {
   static std::mutex mutex;
   static std::array<std::array<std::unique_ptr<hx::HexapodEvaluator>, 8>, 2> evaluators;
   const std::lock_guard<std::mutex> lock(mutex);
-  auto& e = evaluators.at(physics == Physics::kOde ? 0 : 1).at(static_cast<std::size_t>(thread_index));
+  auto& e =
+      evaluators.at(physics == Physics::kOde ? 0 : 1).at(static_cast<std::size_t>(thread_index));
   if (!e) {
-    e = std::make_unique<hx::HexapodEvaluator>(model(), ite::sim::WorldConfig{},
-                                               hx::EvalConfig{}.for_physics(physics),
-                                               factory(physics));
+    e = std::make_unique<hx::HexapodEvaluator>(
+        model(), ite::sim::WorldConfig{}, hx::EvalConfig{}.for_physics(physics), factory(physics));
   }
   return *e;
 }
@@ -79,10 +80,16 @@ void run_evaluations(benchmark::State& state, Physics physics) {
                          benchmark::Counter::kAvgThreads);
 }
 
-void BM_EvaluationOde(benchmark::State& state) { run_evaluations(state, Physics::kOde); }
+void BM_EvaluationOde(benchmark::State& state) {
+  run_evaluations(state, Physics::kOde);
+}
+
 BENCHMARK(BM_EvaluationOde)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-void BM_EvaluationMujoco(benchmark::State& state) { run_evaluations(state, Physics::kMujoco); }
+void BM_EvaluationMujoco(benchmark::State& state) {
+  run_evaluations(state, Physics::kMujoco);
+}
+
 BENCHMARK(BM_EvaluationMujoco)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_EvaluationMujoco)->Unit(benchmark::kMillisecond)->UseRealTime()->Threads(2);
 
@@ -96,7 +103,8 @@ void BM_MujocoBareStepLoop(benchmark::State& state) {
   }
   const ite::sim::mujoco::MujocoConfig config;
   const int substeps = static_cast<int>(std::lround(hx::EvalConfig{}.dt_s / config.timestep_s));
-  const int steps = static_cast<int>(plant_steps / static_cast<long>(controllers.size())) * substeps;
+  const int steps =
+      static_cast<int>(plant_steps / static_cast<long>(controllers.size())) * substeps;
   ite::sim::mujoco::BareStepLoop loop(ite::sim::mujoco::CompiledModel::from_xml(
       ite::sim::mujoco::to_mjcf(model(), ite::sim::WorldConfig{}, config)));
   for (auto _ : state) {
@@ -107,6 +115,7 @@ void BM_MujocoBareStepLoop(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
   state.counters["mj_steps"] = steps;
 }
+
 BENCHMARK(BM_MujocoBareStepLoop)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 /// control for the scaling figures (as in hexapod_bench): pure arithmetic, nothing shared
@@ -120,6 +129,7 @@ void BM_CpuSpinControl(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations());
 }
+
 BENCHMARK(BM_CpuSpinControl)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_CpuSpinControl)->Unit(benchmark::kMillisecond)->UseRealTime()->Threads(2);
 

@@ -2,9 +2,10 @@
 #include "apps/ite/physics_option.hpp"
 
 #include <cmath>
-#include <fmt/core.h>
 #include <memory>
 #include <vector>
+
+#include <fmt/core.h>
 
 #include "apps/ite/commands.hpp"
 #include "ite/core/atomic_file.hpp"
@@ -29,9 +30,9 @@ struct ModelExportOptions {
 void run_model_export(const ModelExportOptions& opt) {
   const PhysicsChoice choice = resolve_physics(opt.physics);
   if (choice.physics != sim::Physics::kMujoco) {
-    throw ConfigError(fmt::format(
-        "ite model export --physics {}: only mujoco models can be exported (as MJCF)",
-        opt.physics));
+    throw ConfigError(
+        fmt::format("ite model export --physics {}: only mujoco models can be exported (as MJCF)",
+                    opt.physics));
   }
   if (opt.out.empty()) {
     throw ConfigError("ite model export: --out FILE.xml is required");

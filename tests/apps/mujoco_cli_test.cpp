@@ -1,20 +1,20 @@
 // End-to-end tests of the MuJoCo backend's command line: `--physics`, `ite model export`, the
 // map's physics field and the reality-gap warning of `ite adapt`.
-#include "apps/cli_runner.hpp"
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
 #include <filesystem>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "apps/cli_runner.hpp"
+
 namespace {
 
-using testing::HasSubstr;
 using ite::test::run_cli;
+using testing::HasSubstr;
 
 std::filesystem::path temp_path(const std::string& name) {
   return std::filesystem::temp_directory_path()
@@ -76,7 +76,8 @@ TEST(MujocoCliTest, ModelExportWritesTheDamagedRobotOnItsSlope) {
 TEST(MujocoCliTest, MujocoMapRecordsItsPhysicsAndAdaptWarnsAboutTheGap) {
   const auto dir = temp_path("map");
   std::filesystem::remove_all(dir);
-  const auto r = run_cli("map --physics mujoco --evals 200 --threads 2 --quiet --out " + dir.string());
+  const auto r =
+      run_cli("map --physics mujoco --evals 200 --threads 2 --quiet --out " + dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string toml = read(dir / "map.toml");
   EXPECT_THAT(toml, HasSubstr("physics = 'mujoco'"));

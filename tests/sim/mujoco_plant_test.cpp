@@ -2,17 +2,16 @@
 // checked against closed forms, invariants and the ODE backend (the 2015 simulator).
 #include "ite/sim/mujoco/mujoco_plant.hpp"
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
-#include <mujoco/mujoco.h>
-
 #include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <thread>
 #include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
 
 #include "ite/core/error.hpp"
 #include "ite/robots/hexapod/controller.hpp"
@@ -32,6 +31,7 @@ using ::testing::HasSubstr;
 struct DataDeleter {
   void operator()(mjData* d) const { mj_deleteData(d); }
 };
+
 using MjDataPtr = std::unique_ptr<mjData, DataDeleter>;
 
 RobotModel hexapod(const hx::Damage& damage = {}) {
@@ -39,14 +39,16 @@ RobotModel hexapod(const hx::Damage& damage = {}) {
 }
 
 /// the initial settle of the MuJoCo evaluations (EvalConfig::for_physics)
-SettleConfig mujoco_settle() { return hx::EvalConfig{}.for_physics(Physics::kMujoco).initial_settle; }
+SettleConfig mujoco_settle() {
+  return hx::EvalConfig{}.for_physics(Physics::kMujoco).initial_settle;
+}
 
 TEST(MjcfTest, HexapodCompilesWithTheModelsBodiesJointsMassesAndServos) {
   const RobotModel model = hexapod();
   const auto compiled = CompiledModel::from_xml(to_mjcf(model, WorldConfig{}, MujocoConfig{}));
   const mjModel* m = compiled->get();
-  EXPECT_EQ(m->nbody, 1 + 19);   // world + body + 6 x 3 segments
-  EXPECT_EQ(m->njnt, 1 + 18);    // the base's free joint + 18 hinges
+  EXPECT_EQ(m->nbody, 1 + 19);  // world + body + 6 x 3 segments
+  EXPECT_EQ(m->njnt, 1 + 18);   // the base's free joint + 18 hinges
   EXPECT_EQ(m->nq, 7 + 18);
   EXPECT_EQ(m->nv, 6 + 18);
   EXPECT_EQ(m->nu, 18);
@@ -59,9 +61,9 @@ TEST(MjcfTest, HexapodCompilesWithTheModelsBodiesJointsMassesAndServos) {
   // the box's inertia about its centre: m (b^2 + c^2) / 12
   const int body = mj_name2id(m, mjOBJ_BODY, "body");
   const std::array<double, 3> e = {0.20, 0.24, 0.04};
-  EXPECT_NEAR(m->body_inertia[3 * body + 0] + m->body_inertia[3 * body + 1]
-                  + m->body_inertia[3 * body + 2],
-              1.6 * 2.0 * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) / 12.0, 1e-9);
+  EXPECT_NEAR(
+      m->body_inertia[3 * body + 0] + m->body_inertia[3 * body + 1] + m->body_inertia[3 * body + 2],
+      1.6 * 2.0 * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) / 12.0, 1e-9);
   // a capsule's size is (radius, half the cylinder): tibia 0.025, (0.145 - 0.05) / 2
   const int tibia = mj_name2id(m, mjOBJ_GEOM, "tibia3_geom");
   ASSERT_GE(tibia, 0);
@@ -91,7 +93,8 @@ TEST(MjcfTest, HexapodCompilesWithTheModelsBodiesJointsMassesAndServos) {
 
 TEST(MjcfTest, DamageRemovesTheLegAndUnpoweredJointsGetNoServo) {
   hx::Damage damage;
-  damage.legs = {{hx::LegDamage::Kind::kMissing, 1, 0.5}, {hx::LegDamage::Kind::kUnpowered, 3, 0.5}};
+  damage.legs = {{hx::LegDamage::Kind::kMissing, 1, 0.5},
+                 {hx::LegDamage::Kind::kUnpowered, 3, 0.5}};
   const auto compiled =
       CompiledModel::from_xml(to_mjcf(hexapod(damage), WorldConfig{}, MujocoConfig{}));
   const mjModel* m = compiled->get();
@@ -133,7 +136,8 @@ TEST(MjcfTest, ExportedFileLoadsAndSimulatesExactlyAsThePlant) {
   const hx::HexapodController controller(hx::reference_gait());
   std::array<double, hx::kNumJoints> targets{};
   for (int k = 0; k < 100; ++k) {
-    controller.targets(hx::HexapodController::sample_index(0.015f * static_cast<float>(k)), targets);
+    controller.targets(hx::HexapodController::sample_index(0.015f * static_cast<float>(k)),
+                       targets);
     a->set_targets(targets);
     b->set_targets(targets);
     ASSERT_TRUE(a->step(0.015).ok);
@@ -150,9 +154,13 @@ TEST(MjcfTest, BadInputsGiveClearErrors) {
   c.timestep_s = 0.0;
   EXPECT_THAT([&] { (void)to_mjcf(hexapod(), WorldConfig{}, c); },
               ::testing::ThrowsMessage<ConfigError>(HasSubstr("timestep_s = 0")));
-  EXPECT_THAT([] { (void)CompiledModel::from_xml("<mujoco><worldbody><geom type=\"nonsense\"/>"
-                                                 "</worldbody></mujoco>"); },
-              ::testing::ThrowsMessage<SimError>(HasSubstr("MuJoCo could not compile")));
+  EXPECT_THAT(
+      [] {
+        (void)CompiledModel::from_xml(
+            "<mujoco><worldbody><geom type=\"nonsense\"/>"
+            "</worldbody></mujoco>");
+      },
+      ::testing::ThrowsMessage<SimError>(HasSubstr("MuJoCo could not compile")));
   EXPECT_THROW((void)CompiledModel::from_file("/nonexistent/robot.xml"), IoError);
 }
 

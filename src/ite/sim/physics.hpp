@@ -18,8 +18,7 @@ enum class Physics {
 };
 
 /// Makes a plant for a robot model in a world. Called once per worker thread.
-using PlantFactory =
-    std::function<std::unique_ptr<Plant>(const RobotModel&, const WorldConfig&)>;
+using PlantFactory = std::function<std::unique_ptr<Plant>(const RobotModel&, const WorldConfig&)>;
 
 /// "ode" or "mujoco".
 [[nodiscard]] std::string_view physics_name(Physics physics);
@@ -37,8 +36,7 @@ using PlantFactory =
 /// (read-only) between the plants it makes for the same robot and world.
 /// @param mujoco MuJoCo's settings (ignored for ODE)
 /// @throws ite::ConfigError for mujoco in a build without it, or if `mujoco` is invalid
-[[nodiscard]] PlantFactory plant_factory(Physics physics,
-                                         const mujoco::MujocoConfig& mujoco = {});
+[[nodiscard]] PlantFactory plant_factory(Physics physics, const mujoco::MujocoConfig& mujoco = {});
 
 /// The engine's name and version, e.g. "ODE 0.16.2 (...)" or "MuJoCo 2.2.2".
 [[nodiscard]] std::string engine_version(Physics physics);

@@ -1,12 +1,12 @@
 // The MuJoCo physics step converges (issue 7): over random controllers on the 21-value grid, the
 // fitness at the default MuJoCo step against a 10x smaller step, the fraction of controllers in
 // the same duty-factor cell, and the alive/died agreement. docs/mujoco.md records the figures.
-#include <gtest/gtest.h>
-
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "ite/core/rng.hpp"
 #include "ite/robots/hexapod/evaluator.hpp"
@@ -81,10 +81,10 @@ TEST(MujocoConvergenceTest, DefaultStepAgreesWithATenTimesSmallerStep) {
   ASSERT_GE(fa.size(), 50U) << "enough controllers survive to compare";
   const double r = pearson(fa, fb);
   const double same = static_cast<double>(same_cell) / static_cast<double>(fa.size());
-  std::printf("MuJoCo step %.4f s vs %.5f s: %zu alive in both, r = %.3f, same cell %.1f %%, "
-              "alive/died agree %d/%d\n",
-              coarse.timestep_s, fine.timestep_s, fa.size(), r, 100.0 * same, agree,
-              kNumControllers);
+  std::printf(
+      "MuJoCo step %.4f s vs %.5f s: %zu alive in both, r = %.3f, same cell %.1f %%, "
+      "alive/died agree %d/%d\n",
+      coarse.timestep_s, fine.timestep_s, fa.size(), r, 100.0 * same, agree, kNumControllers);
   EXPECT_GE(r, kMinCorrelation);
   EXPECT_GE(same, kMinSameCell);
   EXPECT_GE(agree, static_cast<int>(kMinAliveAgreement * kNumControllers));

@@ -13,9 +13,13 @@ BareStepLoop::BareStepLoop(std::shared_ptr<const CompiledModel> model)
   }
 }
 
-BareStepLoop::~BareStepLoop() { mj_deleteData(data_); }
+BareStepLoop::~BareStepLoop() {
+  mj_deleteData(data_);
+}
 
-void BareStepLoop::reset() { mj_resetData(model_->get(), data_); }
+void BareStepLoop::reset() {
+  mj_resetData(model_->get(), data_);
+}
 
 void BareStepLoop::step(int num_steps) {
   for (int k = 0; k < num_steps; ++k) {
@@ -23,6 +27,8 @@ void BareStepLoop::step(int num_steps) {
   }
 }
 
-double BareStepLoop::base_height() const { return data_->qpos[2]; }
+double BareStepLoop::base_height() const {
+  return data_->qpos[2];
+}
 
 }  // namespace ite::sim::mujoco

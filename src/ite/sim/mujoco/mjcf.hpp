@@ -33,13 +33,15 @@ struct MujocoConfig {
 /// The MJCF document of a robot in a world: one `<body>` tree rooted at the base (a free joint),
 /// one geom per body (box or capsule, uniform density, the body's mass), one hinge per joint
 /// (range = the joint's stops; powered joints get damping = servo kv and an unlimited `<motor>`
-/// whose control is kv * joint velocity + clip(kv (omega - joint velocity), +-torque limit)), and a ground plane tilted by the slope. Collision filter (contype/conaffinity):
-/// the ground touches everything; limbs touch other limbs (a collision event) but not themselves
-/// or the base. Joint angles are relative to the construction pose (qpos0 = 0) and, as in the
-/// ODE backend, positive for a rotation of the child about -axis (the MJCF hinge axis is -axis).
+/// whose control is kv * joint velocity + clip(kv (omega - joint velocity), +-torque limit)), and a
+/// ground plane tilted by the slope. Collision filter (contype/conaffinity): the ground touches
+/// everything; limbs touch other limbs (a collision event) but not themselves or the base. Joint
+/// angles are relative to the construction pose (qpos0 = 0) and, as in the ODE backend, positive
+/// for a rotation of the child about -axis (the MJCF hinge axis is -axis).
 /// @throws std::invalid_argument if the model is invalid or not a tree (each non-base body must
 ///         be the child of exactly one joint); ite::ConfigError if a config is invalid
-[[nodiscard]] std::string to_mjcf(const RobotModel& model, const WorldConfig& world,
+[[nodiscard]] std::string to_mjcf(const RobotModel& model,
+                                  const WorldConfig& world,
                                   const MujocoConfig& config);
 
 /// Geom name of a body in the generated MJCF.

@@ -4,12 +4,12 @@
 #include <array>
 #include <cmath>
 #include <cstring>
-#include <fmt/format.h>
 #include <fstream>
 #include <mutex>
 #include <sstream>
 #include <vector>
 
+#include <fmt/format.h>
 #include <mujoco/mujoco.h>
 
 #include "ite/core/check.hpp"
@@ -48,7 +48,9 @@ const char* warning_name(int w) {
   }
 }
 
-bool bad(mjtNum x) { return !std::isfinite(x) || std::abs(x) > mjMAXVAL; }
+bool bad(mjtNum x) {
+  return !std::isfinite(x) || std::abs(x) > mjMAXVAL;
+}
 
 struct GeomInfo {
   int limb_index{-1};  // -1 base, >= 0 limb
@@ -58,7 +60,9 @@ struct GeomInfo {
 
 class MujocoPlant final : public Plant {
  public:
-  MujocoPlant(const RobotModel& model, const WorldConfig& world, const MujocoConfig& config,
+  MujocoPlant(const RobotModel& model,
+              const WorldConfig& world,
+              const MujocoConfig& config,
               std::shared_ptr<const CompiledModel> compiled)
       : model_(model), world_(world), config_(config), compiled_(std::move(compiled)) {
     m_ = compiled_->get();
@@ -462,7 +466,8 @@ std::shared_ptr<const CompiledModel> CompiledModel::from_file(const std::filesys
   }
 }
 
-std::unique_ptr<Plant> make_mujoco_plant(const RobotModel& model, const WorldConfig& world,
+std::unique_ptr<Plant> make_mujoco_plant(const RobotModel& model,
+                                         const WorldConfig& world,
                                          const MujocoConfig& config,
                                          std::shared_ptr<const CompiledModel> compiled) {
   world.validate();
@@ -474,6 +479,8 @@ std::unique_ptr<Plant> make_mujoco_plant(const RobotModel& model, const WorldCon
   return std::make_unique<MujocoPlant>(model, world, config, std::move(compiled));
 }
 
-std::string engine_version() { return std::string("MuJoCo ") + mj_versionString(); }
+std::string engine_version() {
+  return std::string("MuJoCo ") + mj_versionString();
+}
 
 }  // namespace ite::sim::mujoco
