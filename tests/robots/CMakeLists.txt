@@ -9,3 +9,7 @@ if(ITE_WITH_MUJOCO)
   ite_add_test(NAME mujoco_convergence_test SOURCES hexapod/mujoco_convergence_test.cpp
                LIBS ite::hexapod Threads::Threads LABELS slow)
 endif()
+if(ITE_WITH_MUJOCO)
+  ite_add_test(NAME mjcf_robot_test SOURCES mjcf/mjcf_robot_test.cpp
+               LIBS ite::mjcf_robot Threads::Threads LABELS integration)
+endif()

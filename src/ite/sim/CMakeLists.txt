@@ -4,7 +4,8 @@ add_library(ite::sim ALIAS ite_sim)
 target_link_libraries(ite_sim PUBLIC ite::core Eigen3::Eigen PRIVATE ite_warnings PkgConfig::ODE fmt::fmt)
 if(ITE_WITH_MUJOCO)
   # MuJoCo stays inside sim/: its headers are private to this target
-  target_sources(ite_sim PRIVATE mujoco/mjcf.cpp mujoco/mujoco_plant.cpp mujoco/bare_loop.cpp)
+  target_sources(ite_sim PRIVATE mujoco/mjcf.cpp mujoco/mujoco_plant.cpp mujoco/bare_loop.cpp
+              mujoco/mjcf_robot.cpp)
   target_link_libraries(ite_sim PRIVATE mujoco::mujoco)
   target_compile_definitions(ite_sim PUBLIC ITE_WITH_MUJOCO=1)
 endif()

@@ -1,0 +1,35 @@
+#include "ite/robots/mjcf/evaluator.hpp"
+
+#include <fmt/format.h>
+
+#include "ite/core/check.hpp"
+#include "ite/robots/hexapod/controller.hpp"
+
+namespace ite::robots::mjcf {
+
+MjcfEvaluator::MjcfEvaluator(const sim::mujoco::MjcfRobot& robot)
+    : robot_(robot), runner_(robot), signals_(robot.config().signals.size()) {}
+
+sim::mujoco::MjcfTrial MjcfEvaluator::run(std::span<const double> genome) {
+  ITE_CHECK(static_cast<int>(genome.size()) == genome_dim(),
+            fmt::format("MjcfEvaluator::run: {} values, expected {} (3 per signal group)",
+                        genome.size(), genome_dim()));
+  for (std::size_t g = 0; g < signals_.size(); ++g) {
+    // the paper's signal (validates the values): the same 100-sample period as the hexapod's
+    signals_[g] = hexapod::make_signal(genome[3 * g], genome[3 * g + 1], genome[3 * g + 2]);
+  }
+  return runner_.run(signals_);
+}
+
+qd::Evaluation MjcfEvaluator::evaluate(std::span<const double> genome) {
+  const sim::mujoco::MjcfTrial t = run(genome);
+  qd::Evaluation e;
+  e.valid = t.valid;
+  e.reason = t.reason;
+  e.fitness = t.fitness_m;
+  e.descriptor = t.valid ? t.duty_factors
+                         : std::vector<double>(static_cast<std::size_t>(descriptor_dim()), 0.0);
+  return e;
+}
+
+}  // namespace ite::robots::mjcf

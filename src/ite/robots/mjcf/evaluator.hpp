@@ -1,0 +1,35 @@
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "ite/qd/evaluator.hpp"
+#include "ite/sim/mujoco/mjcf_robot.hpp"
+
+namespace ite::robots::mjcf {
+
+/// Evaluates the paper's periodic controller on a user's MJCF robot: genome = (alpha, phi, tau)
+/// per signal group, each a smoothed square wave (hexapod::make_signal); fitness = base
+/// displacement along the forward axis; descriptor = duty factor per foot. One per thread.
+class MjcfEvaluator final : public qd::Evaluator {
+ public:
+  /// @param robot kept by reference: it must outlive the evaluator
+  /// @throws ite::SimError if the robot cannot settle
+  explicit MjcfEvaluator(const sim::mujoco::MjcfRobot& robot);
+
+  /// @throws std::invalid_argument on a wrong count or a value outside [0, 1]
+  [[nodiscard]] sim::mujoco::MjcfTrial run(std::span<const double> genome);
+
+  [[nodiscard]] qd::Evaluation evaluate(std::span<const double> genome) override;
+
+  [[nodiscard]] int genome_dim() const override { return robot_.config().genome_dim(); }
+
+  [[nodiscard]] int descriptor_dim() const override { return robot_.config().num_feet(); }
+
+ private:
+  const sim::mujoco::MjcfRobot& robot_;
+  sim::mujoco::MjcfTrialRunner runner_;
+  std::vector<sim::mujoco::MjcfTrialRunner::Signal> signals_;
+};
+
+}  // namespace ite::robots::mjcf

@@ -1,0 +1,219 @@
+#include "ite/sim/mujoco/mjcf_robot.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+#include <mujoco/mujoco.h>
+
+#include "ite/core/check.hpp"
+#include "ite/core/error.hpp"
+
+namespace ite::sim::mujoco {
+
+namespace {
+
+int require_id(const mjModel* m,
+               mjtObj type,
+               const std::string& name,
+               const char* what,
+               const MjcfRobotConfig& c) {
+  const int id = mj_name2id(m, type, name.c_str());
+  if (id < 0) {
+    throw ConfigError(fmt::format("{}: unknown {} '{}' (not in {})", c.source, what, name,
+                                  c.model_path.string()));
+  }
+  return id;
+}
+
+}  // namespace
+
+MjcfRobot::MjcfRobot(MjcfRobotConfig config) : config_(std::move(config)) {
+  const MjcfRobotConfig& c = config_;
+  if (c.signals.empty()) {
+    throw ConfigError(
+        fmt::format("{}: no [[signal]] groups: the controller drives nothing", c.source));
+  }
+  if (c.feet.empty()) {
+    throw ConfigError(
+        fmt::format("{}: feet = []: the duty-factor descriptor needs at least one "
+                    "foot geom",
+                    c.source));
+  }
+  model_ = CompiledModel::from_file(c.model_path);
+  const mjModel* m = model_->get();
+  base_body_ = require_id(m, mjOBJ_BODY, c.base_body, "body", c);
+  ground_geom_ = require_id(m, mjOBJ_GEOM, c.ground_geom, "geom", c);
+  for (const std::string& f : c.feet) {
+    foot_geoms_.push_back(require_id(m, mjOBJ_GEOM, f, "geom", c));
+  }
+  std::vector<char> driven(static_cast<std::size_t>(m->nu), 0);
+  for (std::size_t g = 0; g < c.signals.size(); ++g) {
+    const SignalGroup& s = c.signals[g];
+    if (s.actuators.empty()) {
+      throw ConfigError(fmt::format("{}: signal '{}' drives no actuators", c.source, s.name));
+    }
+    if (!s.signs.empty() && s.signs.size() != s.actuators.size()) {
+      throw ConfigError(fmt::format("{}: signal '{}' has {} signs for {} actuators", c.source,
+                                    s.name, s.signs.size(), s.actuators.size()));
+    }
+    for (std::size_t k = 0; k < s.actuators.size(); ++k) {
+      const int a = require_id(m, mjOBJ_ACTUATOR, s.actuators[k], "actuator", c);
+      if (driven[static_cast<std::size_t>(a)] != 0) {
+        throw ConfigError(
+            fmt::format("{}: actuator '{}' is driven by two signals", c.source, s.actuators[k]));
+      }
+      driven[static_cast<std::size_t>(a)] = 1;
+      double lo = s.ctrl_lower;
+      double hi = s.ctrl_upper;
+      if (!(lo < hi)) {
+        if (m->actuator_ctrllimited[a] == 0) {
+          throw ConfigError(fmt::format(
+              "{}: actuator '{}' has no ctrlrange in the MJCF: give ctrl_range = [lo, hi] in "
+              "signal '{}'",
+              c.source, s.actuators[k], s.name));
+        }
+        lo = m->actuator_ctrlrange[2 * a];
+        hi = m->actuator_ctrlrange[2 * a + 1];
+      }
+      const double sign = s.signs.empty() ? 1.0 : s.signs[k];
+      if (sign != 1.0 && sign != -1.0) {
+        throw ConfigError(fmt::format("{}: signal '{}': sign {} for '{}', expected 1 or -1",
+                                      c.source, s.name, sign, s.actuators[k]));
+      }
+      drives_.push_back({a, static_cast<int>(g), 0.5 * (lo + hi), 0.5 * (hi - lo), sign});
+    }
+  }
+  const double ratio = c.control_dt_s / m->opt.timestep;
+  if (!(c.control_dt_s > 0.0) || std::abs(ratio - std::round(ratio)) > 1e-6 || ratio < 0.5) {
+    throw ConfigError(
+        fmt::format("{}: control_dt_s = {}, expected a multiple of the MJCF "
+                    "timestep {}",
+                    c.source, c.control_dt_s, m->opt.timestep));
+  }
+  substeps_ = static_cast<int>(std::lround(ratio));
+  if (!(c.duration_s > 0.0 && c.duration_s <= 600.0)) {
+    throw ConfigError(
+        fmt::format("{}: duration_s = {}, expected a value in (0, 600]", c.source, c.duration_s));
+  }
+  const double norm = std::hypot(c.forward_axis[0], c.forward_axis[1], c.forward_axis[2]);
+  if (!(norm > 0.0) || !std::isfinite(norm)) {
+    throw ConfigError(fmt::format("{}: forward_axis is zero or not finite", c.source));
+  }
+  for (double& v : config_.forward_axis) {
+    v /= norm;
+  }
+}
+
+MjcfTrialRunner::MjcfTrialRunner(const MjcfRobot& robot)
+    : robot_(robot),
+      data_(mj_makeData(robot.model().get())),
+      settled_(mj_makeData(robot.model().get())) {
+  const mjModel* m = robot_.model().get();
+  if (data_ == nullptr || settled_ == nullptr) {
+    mj_deleteData(data_);
+    mj_deleteData(settled_);
+    throw SimError("MuJoCo could not allocate its data for " + robot_.config().source);
+  }
+  mj_resetData(m, data_);
+  if (m->nkey > 0) {
+    mj_resetDataKeyframe(m, data_, 0);
+  }
+  for (const MjcfRobot::Drive& d : robot_.drives()) {
+    data_->ctrl[d.actuator] = d.mid;
+  }
+  const auto steps = static_cast<long>(std::lround(robot_.config().settle_s / m->opt.timestep));
+  std::string why;
+  for (long k = 0; k < steps; ++k) {
+    if (!step_ok(why)) {
+      throw SimError(
+          fmt::format("{}: the robot failed to settle: {}", robot_.config().source, why));
+    }
+  }
+  data_->time = 0.0;
+  mj_copyData(settled_, m, data_);
+}
+
+MjcfTrialRunner::~MjcfTrialRunner() {
+  mj_deleteData(data_);
+  mj_deleteData(settled_);
+}
+
+bool MjcfTrialRunner::step_ok(std::string& why) {
+  const mjModel* m = robot_.model().get();
+  mj_step(m, data_);
+  for (int w = 0; w < mjNWARNING; ++w) {
+    if (data_->warning[w].number > 0) {
+      why = fmt::format("MuJoCo warning {} at t = {} s", w, data_->time);
+      return false;
+    }
+  }
+  for (int i = 0; i < m->nq; ++i) {
+    if (!std::isfinite(data_->qpos[i]) || std::abs(data_->qpos[i]) > mjMAXVAL) {
+      why = "the simulation became unstable (non-finite state)";
+      return false;
+    }
+  }
+  return true;
+}
+
+MjcfTrial MjcfTrialRunner::run(std::span<const Signal> signals) {
+  const MjcfRobotConfig& c = robot_.config();
+  ITE_CHECK(signals.size() == c.signals.size(),
+            fmt::format("MjcfTrialRunner::run: {} signals, expected {} (one per signal group)",
+                        signals.size(), c.signals.size()));
+  const mjModel* m = robot_.model().get();
+  mj_copyData(data_, m, settled_);
+  mj_kinematics(m, data_);
+  const mjtNum* start = data_->xpos + 3 * robot_.base_body();
+  const std::array<double, 3> p0 = {start[0], start[1], start[2]};
+  const auto num_steps = static_cast<long>(std::lround(c.duration_s / c.control_dt_s));
+  const std::size_t num_feet = robot_.foot_geoms().size();
+  std::vector<int> touching(num_feet, 0);
+  MjcfTrial trial;
+  for (long k = 0; k < num_steps; ++k) {
+    const double t = static_cast<double>(k) * c.control_dt_s;
+    const auto index = static_cast<std::size_t>(static_cast<long>(std::floor(100.0 * t)) % 100);
+    for (const MjcfRobot::Drive& d : robot_.drives()) {
+      data_->ctrl[d.actuator] =
+          d.mid + d.sign * d.half_range * signals[static_cast<std::size_t>(d.group)][index];
+    }
+    for (int s = 0; s < robot_.substeps(); ++s) {
+      if (!step_ok(trial.reason)) {
+        return trial;
+      }
+      if (s == 0) {
+        // the contacts of the state at the start of the control step
+        for (int i = 0; i < data_->ncon; ++i) {
+          const mjContact& con = data_->contact[i];
+          const int other = con.geom1 == robot_.ground_geom()   ? con.geom2
+                            : con.geom2 == robot_.ground_geom() ? con.geom1
+                                                                : -1;
+          for (std::size_t f = 0; f < num_feet && other >= 0; ++f) {
+            if (robot_.foot_geoms()[f] == other) {
+              touching[f] = 1;
+            }
+          }
+        }
+        for (std::size_t f = 0; f < num_feet; ++f) {
+          trial.duty_factors.resize(num_feet, 0.0);
+          trial.duty_factors[f] += touching[f];
+          touching[f] = 0;
+        }
+      }
+    }
+  }
+  mj_kinematics(m, data_);
+  const mjtNum* end = data_->xpos + 3 * robot_.base_body();
+  trial.fitness_m = 0.0;
+  for (std::size_t i = 0; i < 3; ++i) {
+    trial.fitness_m += (end[i] - p0[i]) * c.forward_axis[i];
+  }
+  for (double& d : trial.duty_factors) {
+    d /= static_cast<double>(num_steps);
+  }
+  trial.duty_factors.resize(num_feet, 0.0);
+  trial.valid = true;
+  return trial;
+}
+
+}  // namespace ite::sim::mujoco

@@ -1,0 +1,150 @@
+// Users' own robots from MJCF: the robot config, its errors, and the example quadruped
+// (examples/quadruped.xml + .toml) under the paper's periodic controller.
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include "ite/core/error.hpp"
+#include "ite/core/rng.hpp"
+#include "ite/robots/mjcf/evaluator.hpp"
+#include "ite/robots/mjcf/robot_config.hpp"
+
+namespace ite::robots::mjcf {
+namespace {
+
+using sim::mujoco::MjcfRobot;
+using ::testing::HasSubstr;
+
+const std::filesystem::path kExamples = std::filesystem::path(ITE_TEST_DATA_DIR) / "../../examples";
+
+sim::mujoco::MjcfRobotConfig quadruped_config() {
+  return load_robot_config(kExamples / "quadruped.toml");
+}
+
+/// the example config with one line replaced, written next to the example MJCF
+std::filesystem::path edited_config(const std::string& from, const std::string& to) {
+  std::ifstream in(kExamples / "quadruped.toml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  text.replace(at, from.size(), to);
+  const auto path = std::filesystem::temp_directory_path()
+                    / ("ite_mjcf_robot_test_" + std::to_string(getpid()) + ".toml");
+  std::ofstream(path) << text;
+  return path;
+}
+
+void expect_config_error(const std::string& from,
+                         const std::string& to,
+                         const std::string& message) {
+  const auto path = edited_config(from, to);
+  EXPECT_THAT([&] { const MjcfRobot robot(load_robot_config(path, kExamples / "quadruped.xml")); },
+              ::testing::ThrowsMessage<ConfigError>(HasSubstr(message)))
+      << from << " -> " << to;
+  std::filesystem::remove(path);
+}
+
+TEST(MjcfRobotConfigTest, ExampleQuadrupedLoads) {
+  const MjcfRobot robot(quadruped_config());
+  EXPECT_EQ(robot.config().genome_dim(), 24);
+  EXPECT_EQ(robot.config().num_feet(), 4);
+  EXPECT_EQ(robot.drives().size(), 8U);
+  // the drive's range is the actuator's ctrlrange: fl_knee [-0.9, 0.1]
+  const auto& knee = robot.drives()[1];
+  EXPECT_DOUBLE_EQ(knee.mid, -0.4);
+  EXPECT_DOUBLE_EQ(knee.half_range, 0.5);
+}
+
+TEST(MjcfRobotConfigTest, BadNamesAndCountsNameTheCulprit) {
+  expect_config_error("actuators = [\"fl_hip\"]", "actuators = [\"fl_hipp\"]",
+                      "unknown actuator 'fl_hipp'");
+  expect_config_error("\"hr_foot\"]", "\"hr_toe\"]", "unknown geom 'hr_toe'");
+  expect_config_error("base_body = \"torso\"", "base_body = \"trunk\"", "unknown body 'trunk'");
+  expect_config_error("actuators = [\"fl_hip\"]", "actuators = [\"fl_hip\"]\nsigns = [1, -1]",
+                      "signal 'fl_hip' has 2 signs for 1 actuators");
+  expect_config_error("actuators = [\"fr_hip\"]", "actuators = [\"fl_hip\"]",
+                      "actuator 'fl_hip' is driven by two signals");
+  expect_config_error("duration_s = 5.0", "duration = 5.0", "unknown key 'duration'");
+  expect_config_error("base_body = \"torso\"", "", "base_body: expected a string (required)");
+  expect_config_error("control_dt_s = 0.01", "control_dt_s = 0.0123",
+                      "control_dt_s = 0.0123, expected a multiple of the MJCF timestep");
+  expect_config_error("forward_axis = [1, 0, 0]", "forward_axis = [1, 0]",
+                      "forward_axis: expected 3 numbers, got 2");
+}
+
+TEST(MjcfRobotConfigTest, RobotFlagNeedsTheMjcfPrefix) {
+  EXPECT_EQ(parse_robot_flag("mjcf:robots/dog.xml"), std::filesystem::path("robots/dog.xml"));
+  EXPECT_THAT([] { (void)parse_robot_flag("dog.xml"); },
+              ::testing::ThrowsMessage<ConfigError>(HasSubstr("--robot 'dog.xml'")));
+}
+
+TEST(MjcfEvaluatorTest, StillControllerStandsOnAllFourFeet) {
+  const MjcfRobot robot(quadruped_config());
+  MjcfEvaluator e(robot);
+  std::vector<double> still(24, 0.5);
+  for (std::size_t g = 0; g < 8; ++g) {
+    still[3 * g] = 0.0;  // alpha = 0: every actuator holds the middle of its range
+  }
+  const auto t = e.run(still);
+  ASSERT_TRUE(t.valid) << t.reason;
+  EXPECT_NEAR(t.fitness_m, 0.0, 0.01);
+  for (double d : t.duty_factors) {
+    EXPECT_GT(d, 0.95);
+  }
+}
+
+TEST(MjcfEvaluatorTest, TrialsAreDeterministicAcrossEvaluatorsAndThreads) {
+  const MjcfRobot robot(quadruped_config());
+  Rng rng(7);
+  std::vector<double> genome(24);
+  for (double& v : genome) {
+    v = static_cast<double>(rng.uniform_int(21)) / 20.0;
+  }
+  MjcfEvaluator a(robot);
+  const auto first = a.run(genome);
+  const auto again = a.run(genome);
+  sim::mujoco::MjcfTrial other;
+  std::thread([&] {
+    MjcfEvaluator b(robot);
+    other = b.run(genome);
+  }).join();
+  EXPECT_EQ(first.fitness_m, again.fitness_m);
+  EXPECT_EQ(first.fitness_m, other.fitness_m);
+  EXPECT_EQ(first.duty_factors, other.duty_factors);
+}
+
+TEST(MjcfEvaluatorTest, SomeGridControllerWalksTheQuadrupedForward) {
+  // the best of 200 random grid controllers walks forward, and does so again when re-run
+  const MjcfRobot robot(quadruped_config());
+  MjcfEvaluator e(robot);
+  Rng rng(20150527);
+  double best = -1e9;
+  std::vector<double> best_genome;
+  for (int i = 0; i < 200; ++i) {
+    std::vector<double> genome(24);
+    for (double& v : genome) {
+      v = static_cast<double>(rng.uniform_int(21)) / 20.0;
+    }
+    const auto ev = e.evaluate(genome);
+    if (ev.valid && ev.fitness > best) {
+      best = ev.fitness;
+      best_genome = genome;
+    }
+  }
+  std::printf("best of 200: %.3f m\n", best);
+  EXPECT_GT(best, 0.3) << "0.3 m in 5 s";
+  EXPECT_EQ(e.evaluate(best_genome).fitness, best);
+}
+
+}  // namespace
+}  // namespace ite::robots::mjcf
