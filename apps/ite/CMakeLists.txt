@@ -4,11 +4,12 @@ endif()
 find_package(MPI REQUIRED COMPONENTS CXX)
 find_package(tomlplusplus REQUIRED)
 add_executable(ite main.cpp eval_command.cpp map_command.cpp map_config.cpp distributed.cpp
-               adapt_command.cpp python_figures.cpp physics_option.cpp)
+               adapt_command.cpp python_figures.cpp physics_option.cpp
+               mjcf_commands.cpp)
 target_include_directories(ite PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(ite PRIVATE ITE_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
                           ITE_SOURCE_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python")
-target_link_libraries(ite PRIVATE ite::core ite::qd ite::io ite::adapt ite::hexapod ite_warnings CLI11::CLI11
+target_link_libraries(ite PRIVATE ite::core ite::qd ite::io ite::adapt ite::hexapod $<TARGET_NAME_IF_EXISTS:ite::mjcf_robot> ite_warnings CLI11::CLI11
                       fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus MPI::MPI_CXX
                       Threads::Threads)
 # the CLI lands at build/<preset>/ite

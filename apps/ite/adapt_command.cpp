@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "apps/ite/commands.hpp"
+#include "apps/ite/mjcf_commands.hpp"
 #include "apps/ite/physics_option.hpp"
 #include "ite/adapt/bo_no_prior.hpp"
 #include "ite/adapt/bo_params.hpp"
@@ -49,6 +50,8 @@ struct AdaptOptions {
   std::string log{"ite_adapt_session.json"};
   std::string resume;
   std::string physics;  ///< empty: the map's
+  std::string robot{"hexapod"};
+  std::string robot_config;
 };
 
 /// the shipped map: $ITE_DATA_DIR/maps/hexapod_duty, else the source tree's data/
@@ -212,6 +215,10 @@ void run_external(const AdaptOptions& opt, const adapt::Repertoire& repertoire, 
 }
 
 void run_adapt(const AdaptOptions& opt) {
+  if (is_mjcf_robot(opt.robot)) {
+    run_mjcf_adapt(opt.robot, opt.robot_config, opt.map, opt.damages, opt.trials, opt.quiet);
+    return;
+  }
   if (opt.noise != "paper" && opt.noise != "none") {
     throw ConfigError(fmt::format("--noise '{}': expected 'paper' or 'none'", opt.noise));
   }
@@ -349,6 +356,11 @@ void add_adapt_command(CLI::App& app) {
                   "missing:L | shortened:L[:FACTOR] | unpowered:L | repaired:L; repeatable")
       ->take_all();
   cmd->add_option("--slope", opt->slope_deg, "ground slope in degrees, -20..20");
+  cmd->add_option("--robot", opt->robot,
+                  "hexapod (default) or mjcf:FILE.xml (a legged robot of your own on MuJoCo; "
+                  "--damage missing:BODY; docs/mujoco.md)");
+  cmd->add_option("--robot-config", opt->robot_config,
+                  "with --robot mjcf:FILE.xml: its TOML robot config (default FILE.toml)");
   cmd->add_option("--physics", opt->physics,
                   "physics of the simulated robot: ode or mujoco (default: the map's; another "
                   "engine than the map's is a reality gap, reported as a warning)");

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "apps/ite/commands.hpp"
+#include "apps/ite/mjcf_commands.hpp"
 #include "apps/ite/physics_option.hpp"
 #include "ite/core/atomic_file.hpp"
 #include "ite/core/error.hpp"
@@ -43,6 +44,8 @@ struct EvalOptions {
   double dt_s{0.0};
   std::string telemetry;
   std::string physics{"ode"};
+  std::string robot{"hexapod"};
+  std::string robot_config;
 };
 
 /// The telemetry of one trial as CSV, one row per physics step.
@@ -134,6 +137,13 @@ std::string int_list(const std::array<int, hx::kNumLegs>& v) {
 }
 
 void run_eval(const EvalOptions& opt) {
+  if (is_mjcf_robot(opt.robot)) {
+    run_mjcf_eval(opt.robot, opt.robot_config, opt.params, opt.params_file, opt.threads, opt.json);
+    return;
+  }
+  if (opt.robot != "hexapod") {
+    throw ConfigError(fmt::format("--robot '{}': expected hexapod or mjcf:FILE.xml", opt.robot));
+  }
   // inputs
   std::vector<hx::ParamsLine> inputs;
   std::string label;
@@ -298,6 +308,11 @@ void add_eval_command(CLI::App& app) {
                   "write the trial's signals (body pose and velocity, foot contacts and forces, "
                   "joint angles and torques, every step) to this CSV file; one controller only");
   add_physics_option(*cmd, opt->physics);
+  cmd->add_option("--robot", opt->robot,
+                  "hexapod (default) or mjcf:FILE.xml, a legged robot of your own on MuJoCo "
+                  "(docs/mujoco.md)");
+  cmd->add_option("--robot-config", opt->robot_config,
+                  "with --robot mjcf:FILE.xml: its TOML robot config (default FILE.toml)");
   cmd->add_flag("--json", opt->json, "one JSON object per controller and line");
   cmd->add_flag("--quiet", opt->quiet, "no progress on stderr");
   cmd->add_flag("--bench", opt->bench, "report timing (evaluations per second) on stderr");

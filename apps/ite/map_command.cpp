@@ -20,6 +20,7 @@
 #include "apps/ite/commands.hpp"
 #include "apps/ite/distributed.hpp"
 #include "apps/ite/map_config.hpp"
+#include "apps/ite/mjcf_commands.hpp"
 #include "apps/ite/physics_option.hpp"
 #include "ite/core/atomic_file.hpp"
 #include "ite/core/error.hpp"
@@ -67,6 +68,7 @@ struct MapOptions {
   bool quiet{false};
   int checkpoint_every{0};
   std::string physics;
+  std::string robot_config;
 };
 
 std::string format_duration(double s) {
@@ -156,6 +158,11 @@ io::MapInfo info_of(const MapRunConfig& c) {
 }
 
 void run_map(const MapOptions& opt, Distributed& dist) {
+  if (is_mjcf_robot(opt.robot)) {
+    run_mjcf_map(opt.robot, opt.robot_config, opt.evals, opt.seed_given ? opt.seed : 1, opt.out,
+                 opt.threads, opt.quiet);
+    return;
+  }
   const std::filesystem::path dir = opt.resume.empty() ? opt.out : opt.resume;
   MapRunConfig config;
   std::optional<io::MapFile> checkpoint;
@@ -459,6 +466,8 @@ void add_map_command(CLI::App& app, Distributed& dist) {
   cmd->add_option("--out", opt->out, "run directory (map, checkpoints, stats.csv, config)");
   cmd->add_option("--descriptor", opt->descriptor, "behaviour descriptor (default: duty)");
   add_physics_option(*cmd, opt->physics);
+  cmd->add_option("--robot-config", opt->robot_config,
+                  "with --robot mjcf:FILE.xml: its TOML robot config (default FILE.toml)");
   cmd->add_option("--config", opt->config, "TOML file overlaying the defaults "
                                            "(configs/map_hexapod.toml lists every key)");
   cmd->add_option("--resume", opt->resume, "continue the run in this directory");

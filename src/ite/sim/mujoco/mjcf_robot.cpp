@@ -25,6 +25,66 @@ int require_id(const mjModel* m,
   return id;
 }
 
+/// a copy of the model without the named bodies' subtrees (massless, collision-free, unactuated)
+std::shared_ptr<const CompiledModel> remove_bodies(const CompiledModel& original,
+                                                   const MjcfRobotConfig& c) {
+  mjModel* m = mj_copyModel(nullptr, original.get());
+  if (m == nullptr) {
+    throw SimError("MuJoCo could not copy the model of " + c.model_path.string());
+  }
+  std::vector<char> gone(static_cast<std::size_t>(m->nbody), 0);
+  try {
+    for (const std::string& name : c.missing_bodies) {
+      const int id = require_id(m, mjOBJ_BODY, name, "body", c);
+      if (id == 0 || m->body_parentid[id] == 0) {
+        throw ConfigError(
+            fmt::format("{}: missing body '{}' is the world or a root body", c.source, name));
+      }
+      gone[static_cast<std::size_t>(id)] = 1;
+    }
+  } catch (...) {
+    mj_deleteModel(m);
+    throw;
+  }
+  // bodies are ordered parents first
+  for (int b = 1; b < m->nbody; ++b) {
+    if (gone[static_cast<std::size_t>(m->body_parentid[b])] != 0) {
+      gone[static_cast<std::size_t>(b)] = 1;
+    }
+  }
+  for (int b = 1; b < m->nbody; ++b) {
+    if (gone[static_cast<std::size_t>(b)] != 0) {
+      m->body_mass[b] = 1e-5;
+      for (int k = 0; k < 3; ++k) {
+        m->body_inertia[3 * b + k] = 1e-9;
+      }
+    }
+  }
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (gone[static_cast<std::size_t>(m->geom_bodyid[g])] != 0) {
+      m->geom_contype[g] = 0;
+      m->geom_conaffinity[g] = 0;
+    }
+  }
+  for (int a = 0; a < m->nu; ++a) {
+    if (m->actuator_trntype[a] == mjTRN_JOINT
+        && gone[static_cast<std::size_t>(m->jnt_bodyid[m->actuator_trnid[2 * a]])] != 0) {
+      for (int k = 0; k < mjNGAIN; ++k) {
+        m->actuator_gainprm[mjNGAIN * a + k] = 0.0;
+      }
+      for (int k = 0; k < mjNBIAS; ++k) {
+        m->actuator_biasprm[mjNBIAS * a + k] = 0.0;
+      }
+    }
+  }
+  mjData* d = mj_makeData(m);
+  if (d != nullptr) {
+    mj_setConst(m, d);  // the derived masses and constants of the damaged model
+    mj_deleteData(d);
+  }
+  return CompiledModel::adopt(m, original.xml());
+}
+
 }  // namespace
 
 MjcfRobot::MjcfRobot(MjcfRobotConfig config) : config_(std::move(config)) {
@@ -40,6 +100,9 @@ MjcfRobot::MjcfRobot(MjcfRobotConfig config) : config_(std::move(config)) {
                     c.source));
   }
   model_ = CompiledModel::from_file(c.model_path);
+  if (!c.missing_bodies.empty()) {
+    model_ = remove_bodies(*model_, c);
+  }
   const mjModel* m = model_->get();
   base_body_ = require_id(m, mjOBJ_BODY, c.base_body, "body", c);
   ground_geom_ = require_id(m, mjOBJ_GEOM, c.ground_geom, "geom", c);

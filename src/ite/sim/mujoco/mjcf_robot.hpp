@@ -39,6 +39,9 @@ struct MjcfRobotConfig {
   double duration_s{5.0};
   double control_dt_s{0.01};  ///< targets and contact samples; a multiple of the MJCF timestep
   double settle_s{0.5};       ///< before the first trial, at mid control, once
+  /// damage: these bodies and everything below them are removed (made massless ghosts that
+  /// touch nothing; their actuators exert nothing; their feet give duty factor 0)
+  std::vector<std::string> missing_bodies;
 
   /// genome = (alpha, phi, tau) per signal group
   [[nodiscard]] int genome_dim() const { return 3 * static_cast<int>(signals.size()); }

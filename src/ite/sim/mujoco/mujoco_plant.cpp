@@ -452,6 +452,11 @@ std::shared_ptr<const CompiledModel> CompiledModel::from_xml(const std::string& 
   return std::shared_ptr<const CompiledModel>(new CompiledModel(model, xml));
 }
 
+std::shared_ptr<const CompiledModel> CompiledModel::adopt(mjModel* model, std::string xml) {
+  ITE_CHECK(model != nullptr, "CompiledModel::adopt: null model");
+  return std::shared_ptr<const CompiledModel>(new CompiledModel(model, std::move(xml)));
+}
+
 std::shared_ptr<const CompiledModel> CompiledModel::from_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {

@@ -23,6 +23,11 @@ class CompiledModel {
   [[nodiscard]] static std::shared_ptr<const CompiledModel> from_file(
       const std::filesystem::path& path);
 
+  /// Takes ownership of a model made by MuJoCo (e.g. a modified copy); `xml` is what it was
+  /// compiled from, for the record.
+  [[nodiscard]] static std::shared_ptr<const CompiledModel> adopt(mjModel_* model,
+                                                                  std::string xml);
+
   CompiledModel(const CompiledModel&) = delete;
   CompiledModel& operator=(const CompiledModel&) = delete;
   CompiledModel(CompiledModel&&) = delete;

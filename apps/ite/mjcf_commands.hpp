@@ -1,0 +1,42 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace ite::app {
+
+/// Whether a `--robot` value names a user's MJCF robot ("mjcf:FILE.xml").
+[[nodiscard]] bool is_mjcf_robot(const std::string& robot);
+
+/// `ite eval --robot mjcf:FILE.xml [--robot-config FILE.toml] --params "..." | --params-file F`
+/// @param robot_config default: FILE.toml beside the MJCF
+/// @throws ite::ConfigError on bad flags, configs or parameters
+void run_mjcf_eval(const std::string& robot,
+                   const std::string& robot_config,
+                   const std::string& params,
+                   const std::string& params_file,
+                   int threads,
+                   bool json);
+
+/// `ite map --robot mjcf:FILE.xml [--robot-config FILE.toml] --evals N --out DIR [--seed S]`:
+/// MAP-Elites with the paper's settings on a grid of 5 duty-factor bins per foot; writes a map
+/// directory (docs/map_format.md; robot = "mjcf:FILE.xml", physics = "mujoco").
+void run_mjcf_map(const std::string& robot,
+                  const std::string& robot_config,
+                  std::uint64_t evals,
+                  std::uint64_t seed,
+                  const std::string& out,
+                  int threads,
+                  bool quiet);
+
+/// `ite adapt --robot mjcf:FILE.xml [--robot-config F] --map DIR [--damage missing:BODY ...]`:
+/// M-BOA (paper settings) on the map, each trial one run of the damaged robot (no noise).
+void run_mjcf_adapt(const std::string& robot,
+                    const std::string& robot_config,
+                    const std::string& map_path,
+                    const std::vector<std::string>& damages,
+                    int trials,
+                    bool quiet);
+
+}  // namespace ite::app
