@@ -102,4 +102,37 @@ TEST(MujocoCliTest, MapsWithoutThePhysicsFieldReadAsOde) {
   EXPECT_EQ(nlohmann::json::parse(info.out)["physics"], "ode");
 }
 
+TEST(MujocoCliTest, OwnRobotFromMjcfEvaluatesMapsAndAdapts) {
+  const std::string robot = std::string("--robot mjcf:") + ITE_TEST_DATA_DIR
+                            + "/../../examples/quadruped.xml";
+  std::string params;
+  for (int i = 0; i < 24; ++i) {
+    params += (i > 0 ? " " : "") + std::string(i % 3 == 0 ? "0" : "0.5");
+  }
+  const auto still = run_cli("eval " + robot + " --json --params \"" + params + "\"");
+  ASSERT_EQ(still.exit_code, 0) << still.err;
+  const auto j = nlohmann::json::parse(still.out);
+  EXPECT_TRUE(j["alive"].get<bool>());
+  EXPECT_NEAR(j["fitness"].get<double>(), 0.0, 0.01) << "alpha = 0: it stands";
+  const auto wrong = run_cli("eval " + robot + " --params \"0.5 0.5\"");
+  EXPECT_EQ(wrong.exit_code, 2);
+  EXPECT_THAT(wrong.err, HasSubstr("2 numbers, expected 24"));
+  const auto dir = temp_path("quadruped_map");
+  std::filesystem::remove_all(dir);
+  const auto map = run_cli("map " + robot + " --evals 400 --threads 2 --quiet --out " + dir.string());
+  ASSERT_EQ(map.exit_code, 0) << map.err;
+  EXPECT_THAT(read(dir / "map.toml"), HasSubstr("physics = 'mujoco'"));
+  const auto intact = run_cli("adapt " + robot + " --map " + dir.string());
+  ASSERT_EQ(intact.exit_code, 0) << intact.err;
+  EXPECT_THAT(intact.out, HasSubstr("after 1 trials")) << "intact: the best entry works at once";
+  const auto damaged = run_cli("adapt " + robot + " --map " + dir.string()
+                               + " --damage missing:fr_thigh --trials 5");
+  ASSERT_EQ(damaged.exit_code, 0) << damaged.err;
+  EXPECT_THAT(damaged.out, HasSubstr("(missing fr_thigh)"));
+  const auto bad = run_cli("adapt " + robot + " --map " + dir.string() + " --damage shortened:1");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("expected missing:BODY"));
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace

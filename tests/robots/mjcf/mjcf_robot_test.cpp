@@ -146,5 +146,28 @@ TEST(MjcfEvaluatorTest, SomeGridControllerWalksTheQuadrupedForward) {
   EXPECT_EQ(e.evaluate(best_genome).fitness, best);
 }
 
+TEST(MjcfEvaluatorTest, MissingLegsFootNeverTouchesTheGround) {
+  auto config = quadruped_config();
+  config.missing_bodies = {"fl_thigh"};
+  const MjcfRobot damaged(config);
+  const MjcfRobot intact(quadruped_config());
+  MjcfEvaluator e(damaged);
+  std::vector<double> genome(24, 0.5);
+  for (std::size_t g = 0; g < 8; ++g) {
+    genome[3 * g] = 0.0;  // standing still on the three legs left
+  }
+  const auto t = e.run(genome);
+  ASSERT_TRUE(t.valid) << t.reason;
+  EXPECT_EQ(t.duty_factors[0], 0.0) << "the removed leg's foot";
+  EXPECT_GT(t.duty_factors[1] + t.duty_factors[2] + t.duty_factors[3], 0.0)
+      << "the other feet still touch the ground";
+  MjcfEvaluator ei(intact);
+  const auto standing = ei.run(genome);
+  EXPECT_GT(standing.duty_factors[0], 0.95) << "intact, the same foot stands";
+  config.missing_bodies = {"tail"};
+  EXPECT_THAT([&] { const MjcfRobot r(config); },
+              ::testing::ThrowsMessage<ConfigError>(HasSubstr("unknown body 'tail'")));
+}
+
 }  // namespace
 }  // namespace ite::robots::mjcf
