@@ -14,6 +14,8 @@
 
 #include "apps/ite/arm_commands.hpp"
 #include "apps/ite/commands.hpp"
+#include "apps/ite/mjcf_commands.hpp"
+#include "apps/ite/physics_option.hpp"
 #include "ite/adapt/bo_no_prior.hpp"
 #include "ite/adapt/bo_params.hpp"
 #include "ite/adapt/mboa.hpp"
@@ -51,6 +53,8 @@ struct AdaptOptions {
   bool external{false};
   std::string log{"ite_adapt_session.json"};
   std::string resume;
+  std::string physics;  ///< empty: the map's
+  std::string robot_config;
 };
 
 
@@ -166,6 +170,10 @@ void run_external(const AdaptOptions& opt, const adapt::Repertoire& repertoire, 
 }
 
 void run_adapt(const AdaptOptions& opt) {
+  if (is_mjcf_robot(opt.robot)) {
+    run_mjcf_adapt(opt.robot, opt.robot_config, opt.map, opt.damages, opt.trials, opt.quiet);
+    return;
+  }
   if (opt.noise != "paper" && opt.noise != "none") {
     throw ConfigError(fmt::format("--noise '{}': expected 'paper' or 'none'", opt.noise));
   }
@@ -197,9 +205,17 @@ void run_adapt(const AdaptOptions& opt) {
   const sim::RobotModel model = hx::build_model(hx::HexapodParams{}, damage);
   sim::WorldConfig world;
   world.slope_rad = slope_rad;
+  // the simulated robot's physics: the map's unless --physics says otherwise (a reality gap)
+  const PhysicsChoice physics = resolve_physics(opt.physics.empty() ? map.info.physics : opt.physics);
+  if (sim::physics_name(physics.physics) != map.info.physics) {
+    fmt::print(stderr, "warning: reality gap: the map was made with {} physics, the damaged robot "
+               "is simulated with {} (docs/mujoco.md)\n", map.info.physics,
+               sim::physics_name(physics.physics));
+  }
   hx::EvalConfig config;
   config.variant = hx::EvalConfig::Variant::kAdaptation;
-  hx::HexapodEvaluator robot(model, world, config);
+  config = config.for_physics(physics.physics);
+  hx::HexapodEvaluator robot(model, world, config, physics.factory());
   const double reference = robot.run(hx::reference_gait()).fitness_m;
   Rng noise_rng = Rng::derive(opt.seed, 2);
 
@@ -331,7 +347,6 @@ void add_adapt_command(CLI::App& app) {
   auto opt = std::make_shared<AdaptOptions>();
   CLI::App* cmd = app.add_subcommand(
       "adapt", "Adapt to damage with M-BOA (or a baseline) on the simulated hexapod");
-  cmd->add_option("--robot", opt->robot, "hexapod (default) or arm (docs/arm.md)");
   cmd->add_option("--target", opt->target, "arm: the point to reach, X,Y in m (default -0.2,0.4)");
   cmd->add_option("--damage-set", opt->damage_set,
                   "arm: 'paper' runs the 14 damage conditions of Extended Data Fig. 7b");
@@ -340,6 +355,14 @@ void add_adapt_command(CLI::App& app) {
                   "missing:L | shortened:L[:FACTOR] | unpowered:L | repaired:L; repeatable")
       ->take_all();
   cmd->add_option("--slope", opt->slope_deg, "ground slope in degrees, -20..20");
+  cmd->add_option("--robot", opt->robot,
+                  "hexapod (default), arm (docs/arm.md) or mjcf:FILE.xml (a legged robot of your "
+                  "own on MuJoCo; --damage missing:BODY; docs/mujoco.md)");
+  cmd->add_option("--robot-config", opt->robot_config,
+                  "with --robot mjcf:FILE.xml: its TOML robot config (default FILE.toml)");
+  cmd->add_option("--physics", opt->physics,
+                  "physics of the simulated robot: ode or mujoco (default: the map's; another "
+                  "engine than the map's is a reality gap, reported as a warning)");
   cmd->add_option("--seed", opt->seed, "seed of the noise and of the random baselines");
   cmd->add_option("--noise", opt->noise,
                   "paper (each observation x N(0.95, 0.1^2), outside [0, 2.5] m -> 0) or none");
@@ -367,8 +390,8 @@ void add_adapt_command(CLI::App& app) {
                                     .trace = opt->trace});
       return;
     }
-    if (opt->robot != "hexapod") {
-      throw ConfigError("--robot '" + opt->robot + "': expected hexapod or arm");
+    if (opt->robot != "hexapod" && !is_mjcf_robot(opt->robot)) {
+      throw ConfigError("--robot '" + opt->robot + "': expected hexapod, arm or mjcf:FILE.xml");
     }
     if (!opt->target.empty() || !opt->damage_set.empty()) {
       throw ConfigError("--target and --damage-set are for --robot arm");

@@ -8,6 +8,7 @@
 #include "apps/ite/commands.hpp"
 #include "apps/ite/distributed.hpp"
 #include "apps/ite/hexapod_experiments.hpp"
+#include "apps/ite/physics_option.hpp"
 #include "ite/core/error.hpp"
 #include "ite/core/version.hpp"
 
@@ -30,6 +31,7 @@ int main(int argc, char** argv) {
 #ifdef ITE_WITH_RENDER
   ite::app::add_render_command(app);
 #endif
+  ite::app::add_model_command(app);
   const std::string rank =
       dist.size() > 1 ? fmt::format(" (rank {} of {})", dist.rank(), dist.size()) : "";
   int code = 0;

@@ -25,3 +25,8 @@ ite_add_test(NAME arm_cli_test SOURCES arm_cli_test.cpp LIBS ite::core nlohmann_
              LABELS integration)
 add_dependencies(arm_cli_test ite)
 target_compile_definitions(arm_cli_test PRIVATE ITE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(ITE_WITH_MUJOCO)
+  ite_add_test(NAME mujoco_cli_test SOURCES mujoco_cli_test.cpp
+               LIBS ite::core nlohmann_json::nlohmann_json LABELS integration)
+  add_dependencies(mujoco_cli_test ite)
+endif()

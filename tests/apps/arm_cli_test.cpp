@@ -92,7 +92,7 @@ TEST(ArmCliTest, BadInputNamesTheFlagValueAndExpectation) {
   EXPECT_THAT(r.err, HasSubstr("--slope, --external and --resume are the hexapod's"));
   r = run_cli("adapt --robot crane --quiet");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_THAT(r.err, HasSubstr("--robot 'crane': expected hexapod or arm"));
+  EXPECT_THAT(r.err, HasSubstr("--robot 'crane': expected hexapod, arm or mjcf:FILE.xml"));
   r = run_cli("adapt --robot arm --damage-set all --quiet");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("--damage-set 'all': expected 'paper'"));
