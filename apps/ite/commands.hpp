@@ -48,6 +48,7 @@ struct RenderRequest {
   double fps{30.0};
   std::string out;      ///< .mp4 or .gif
   std::string caption;  ///< first line of the caption drawn on every frame
+  std::string physics{"ode"};  ///< the engine that simulates the trial (ode or mujoco)
 };
 
 struct RenderedTrial {

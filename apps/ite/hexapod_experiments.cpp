@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "apps/ite/commands.hpp"
+#include "apps/ite/physics_option.hpp"
 #include "apps/ite/python_figures.hpp"
 #include "ite/adapt/repertoire.hpp"
 #include "ite/core/atomic_file.hpp"
@@ -239,7 +240,7 @@ std::vector<CellResult> read_raw(const fs::path& path) {
 // ---- one adaptation ----------------------------------------------------------------------------
 
 CellResult run_cell(const Plan& plan, const Cell& cell, const adapt::Repertoire& repertoire,
-                    std::uint64_t seed, double reference) {
+                    std::uint64_t seed, double reference, const PhysicsChoice& physics) {
   const Condition& cond = plan.conditions[cell.condition];
   const std::string& method = plan.methods[cell.method];
   const sim::RobotModel model =
@@ -248,7 +249,8 @@ CellResult run_cell(const Plan& plan, const Cell& cell, const adapt::Repertoire&
   world.slope_rad = slope_flag_rad(cond.slope_deg);
   hx::EvalConfig config;
   config.variant = hx::EvalConfig::Variant::kAdaptation;
-  hx::HexapodEvaluator robot(model, world, config);
+  config = config.for_physics(physics.physics);
+  hx::HexapodEvaluator robot(model, world, config, physics.factory());
   std::unique_ptr<adapt::Adapter> adapter =
       make_adapter(plan.methods_are_descriptors ? "ite" : method, repertoire, plan.budget, seed);
   Rng noise = Rng::derive(seed, 2);
@@ -542,8 +544,9 @@ void build_descriptor_map(const std::string& descriptor, const fs::path& dir,
                       dir.string(), evaluations, opt.threads);
   } else {
     cmd = fmt::format("'{}' map --descriptor '{}' --evals {} --threads {} --seed {} --out '{}' "
-                      "--quiet",
-                      self, descriptor, evaluations, opt.threads, opt.seed, dir.string());
+                      "--physics {} --quiet",
+                      self, descriptor, evaluations, opt.threads, opt.seed, dir.string(),
+                      opt.physics);
   }
   if (!opt.quiet) {
     fmt::print(stderr, "  building the {} map ({} evaluations) in {}\n", descriptor, evaluations,
@@ -563,6 +566,7 @@ void run_experiment(const std::string& name, const HexapodExperimentOptions& opt
     throw ConfigError(fmt::format("--scale '{}': expected 'small' or 'paper'", opt.scale));
   }
   Plan plan = make_plan(name, opt.scale);
+  const PhysicsChoice physics = resolve_physics(opt.physics);
   if (opt.replicates > 0) {
     plan.replicates = opt.replicates;
   }
@@ -648,6 +652,7 @@ void run_experiment(const std::string& name, const HexapodExperimentOptions& opt
   }
   settings["conditions"] = conds;
   settings["methods"] = plan.methods;
+  settings["physics"] = opt.physics;
   if (plan.methods_are_descriptors) {
     settings["map_evaluations"] = plan.map_evaluations;
   }
@@ -744,7 +749,8 @@ void run_experiment(const std::string& name, const HexapodExperimentOptions& opt
         world.slope_rad = slope_flag_rad(plan.conditions[c].slope_deg);
         hx::EvalConfig config;
         config.variant = hx::EvalConfig::Variant::kAdaptation;
-        hx::HexapodEvaluator robot(model, world, config);
+        config = config.for_physics(physics.physics);
+        hx::HexapodEvaluator robot(model, world, config, physics.factory());
         reference[c] = robot.run(hx::reference_gait()).fitness_m;
       });
 
@@ -785,7 +791,8 @@ void run_experiment(const std::string& name, const HexapodExperimentOptions& opt
         const Cell& c = cells[index];
         // a stream per cell of the full plan: the same adaptation whatever ran before
         const std::uint64_t seed = Rng::derive(opt.seed, 1000 + index).uniform_int(1ULL << 62);
-        CellResult r = run_cell(plan, c, repertoires[c.map_index], seed, reference[c.condition]);
+        CellResult r = run_cell(plan, c, repertoires[c.map_index], seed, reference[c.condition],
+                                physics);
         const std::lock_guard<std::mutex> lock(mutex);
         rows.push_back(std::move(r));
         write_raw(my_raw);  // after every adaptation: an interrupted run loses nothing finished
@@ -890,6 +897,7 @@ void add_hexapod_experiments(CLI::App& experiment, Distributed& dist) {
     cmd->add_option("--only", opt->only, "run only these conditions (repeatable)");
     cmd->add_option("--method", opt->methods, "run only these methods (repeatable)");
     cmd->add_option("--seed", opt->seed, "seed of the whole experiment")->capture_default_str();
+    add_physics_option(*cmd, opt->physics);
     cmd->add_flag("--json", opt->json, "print summary.json on stdout");
     cmd->add_flag("--quiet", opt->quiet, "no progress on stderr");
     const std::string n = name;

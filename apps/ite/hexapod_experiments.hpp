@@ -21,6 +21,7 @@ struct HexapodExperimentOptions {
   std::vector<std::string> methods;
   std::uint64_t seed{1};
   std::uint64_t map_evals{0};  ///< descriptors: 0 = by scale
+  std::string physics{"ode"};  ///< the simulated damaged robot's engine
   bool json{false};
   bool quiet{false};
 };

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "apps/ite/commands.hpp"
+#include "apps/ite/physics_option.hpp"
 #include "apps/ite/video.hpp"
 #include "ite/core/error.hpp"
 #include "ite/io/map_io.hpp"
@@ -39,6 +40,7 @@ struct RenderOptions {
   double fps{30.0};
   double duration_s{5.0};
   bool quiet{false};
+  std::string physics{"ode"};
 };
 
 }  // namespace
@@ -53,8 +55,10 @@ RenderedTrial render_trial(const RenderRequest& request) {
                                        : hx::EvalConfig::Variant::kAdaptation;
   config.duration_s = request.duration_s;
   config.stop_at_death = false;  // show the whole trial
+  const PhysicsChoice physics = resolve_physics(request.physics);
+  config = config.for_physics(physics.physics);
   config.validate();
-  hx::HexapodEvaluator robot(model, world, config);
+  hx::HexapodEvaluator robot(model, world, config, physics.factory());
   hx::Telemetry telemetry;
   telemetry.record_body_poses = true;
   RenderedTrial out;
@@ -145,8 +149,10 @@ void run_render(const RenderOptions& opt) {
   req.height = opt.height;
   req.fps = opt.fps;
   req.out = opt.out;
+  req.physics = opt.physics;
   const hx::Damage damage = hx::parse_damages(opt.damages);
-  req.caption = fmt::format("ite: {} ({}, slope {} deg)", what, damage.to_string(), opt.slope_deg);
+  req.caption = fmt::format("ite: {} ({}, slope {} deg, {})", what, damage.to_string(),
+                            opt.slope_deg, opt.physics == "mujoco" ? "MuJoCo" : "ODE");
   if (!opt.quiet) {
     fmt::print(stderr, "ite render: {} on the hexapod ({}), {} x {} at {} fps -> {}\n", what,
                damage.to_string(), opt.width, opt.height, opt.fps, opt.out);
@@ -176,6 +182,7 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("--height", opt->height, "pixels")->capture_default_str();
   cmd->add_option("--fps", opt->fps, "frames per second")->capture_default_str();
   cmd->add_option("--duration", opt->duration_s, "trial length, s")->capture_default_str();
+  add_physics_option(*cmd, opt->physics);
   cmd->add_flag("--quiet", opt->quiet, "no progress on stderr");
   cmd->callback([opt] { run_render(*opt); });
 }

@@ -86,6 +86,19 @@ TEST(RenderCliTest, GifOfAMapEntryWithDamage) {
   fs::remove_all(dir);
 }
 
+TEST(RenderCliTest, MujocoSimulatedTrialRendersToo) {
+  const fs::path dir = scratch("mujoco");
+  const fs::path out = dir / "mj.mp4";
+  const CliRun r = run_cli("render --reference --physics mujoco --duration 0.3 --width 96 "
+                           "--height 72 --quiet --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(probe(out), testing::StartsWith("h264,96,72,"));
+  const CliRun bad = run_cli("render --reference --physics bullet --out " + out.string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("bullet"));
+  fs::remove_all(dir);
+}
+
 TEST(RenderCliTest, BadInputsGiveClearErrors) {
   const fs::path dir = scratch("errors");
   CliRun r = run_cli("render --reference --out " + (dir / "gait.avi").string());
