@@ -3,6 +3,7 @@
 // matplotlib.
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include <unistd.h>
 #include <vector>
 
+#include "apps/ite/arm_commands.hpp"
 #include "apps/ite/commands.hpp"
 #include "apps/ite/python_figures.hpp"
 #include "ite/adapt/mboa.hpp"
@@ -24,6 +26,7 @@
 #include "ite/io/map_io.hpp"
 #include "ite/qd/cvt.hpp"
 #include "ite/qd/grid.hpp"
+#include "ite/robots/arm/adaptation.hpp"
 
 namespace ite::app {
 
@@ -158,7 +161,12 @@ void run_plot_map(const PlotMapOptions& opt) {
                                 "--num-cells", std::to_string(num_cells)};
   const std::vector<std::string> l = layout_args(layout);
   args.insert(args.end(), l.begin(), l.end());
-  if (const auto* g = std::get_if<qd::Grid>(&map.cells)) {  // the outer blocks' bin centres
+  const auto* grid = std::get_if<qd::Grid>(&map.cells);
+  if (grid != nullptr && grid->num_dims() == 2) {  // a heat map in descriptor units
+    const qd::GridConfig& gc = grid->config();
+    args.push_back(fmt::format("--bounds={},{},{},{}", gc.lower[0], gc.upper[0], gc.lower[1],
+                               gc.upper[1]));
+  } else if (const auto* g = grid) {  // nested blocks: label the outer ones with bin centres
     for (std::size_t dim = 0; dim < std::min<std::size_t>(2, g->num_dims()); ++dim) {
       std::string labels;
       for (int b = 0; b < g->config().cells_per_dim[dim]; ++b) {
@@ -166,8 +174,7 @@ void run_plot_map(const PlotMapOptions& opt) {
         m[dim] = b;
         labels += fmt::format("{}{:.2g}", b > 0 ? "," : "", g->cell_centre(g->flat_index(m))[dim]);
       }
-      args.push_back(dim == 0 ? "--x-labels" : "--y-labels");
-      args.push_back(labels);
+      args.push_back(fmt::format("{}={}", dim == 0 ? "--x-labels" : "--y-labels", labels));
     }
   }
   run_figure_script("map.py", args);
@@ -188,6 +195,7 @@ struct TraceRow {
   std::int64_t cell{-1};
   double observed{0.0};
   std::optional<double> predicted_mean;  ///< μ at the entry before the trial, when recorded
+  std::optional<std::array<double, 2>> target;  ///< the arm's target (x, y) in m
 };
 
 /// Reads the `ite adapt --trace` CSV: the columns trial, entry, cell and observed by name.
@@ -221,7 +229,14 @@ std::vector<TraceRow> read_trace(const std::string& path) {
   const std::size_t c_trial = column("trial");
   const std::size_t c_entry = column("entry");
   const std::size_t c_cell = column("cell");
-  const std::size_t c_obs = column("observed");
+  // the hexapod's trace has `observed`; the arm's has the distance to its target instead
+  auto has = [&](const std::string& name) {
+    return std::find(header.begin(), header.end(), name) != header.end();
+  };
+  const bool arm = !has("observed") && has("distance_m") && has("target_x_m");
+  const std::size_t c_obs = column(arm ? "distance_m" : "observed");
+  const std::size_t c_tx = arm ? column("target_x_m") : 0;
+  const std::size_t c_ty = arm ? column("target_y_m") : 0;
   std::optional<std::size_t> c_pred;
   for (std::size_t i = 0; i < header.size(); ++i) {
     if (header[i] == "predicted_mean") {
@@ -251,7 +266,10 @@ std::vector<TraceRow> read_trace(const std::string& path) {
       r.trial = std::stoi(f[c_trial], &used);
       r.entry = std::stoll(f[c_entry]);
       r.cell = std::stoll(f[c_cell]);
-      r.observed = std::stod(f[c_obs]);
+      r.observed = arm ? -std::stod(f[c_obs]) : std::stod(f[c_obs]);  // performance = -distance
+      if (arm) {
+        r.target = std::array<double, 2>{std::stod(f[c_tx]), std::stod(f[c_ty])};
+      }
       if (c_pred) {
         r.predicted_mean = std::stod(f[*c_pred]);
       }
@@ -277,7 +295,8 @@ std::vector<TraceRow> read_trace(const std::string& path) {
 
 void run_plot_adapt(const PlotAdaptOptions& opt) {
   const std::vector<TraceRow> trace = read_trace(opt.trace);
-  const std::string map_path = opt.map.empty() ? default_map_path() : opt.map;
+  const std::string map_path =
+      !opt.map.empty() ? opt.map : (trace.front().target ? default_arm_map() : default_map_path());
   const io::MapFile map = io::read_map(map_path);
   for (const TraceRow& r : trace) {
     if (r.entry < 0) {
@@ -295,8 +314,19 @@ void run_plot_adapt(const PlotAdaptOptions& opt) {
     }
   }
   // replay the observations through M-BOA: the posterior mean after each trial
-  const adapt::Repertoire repertoire = adapt::Repertoire::from_elites(map.elites);
-  adapt::MboaConfig config;
+  // the hexapod's M-BOA: the map's fitness as prior; the arm's: -distance to its target
+  const bool arm = map.info.robot == "arm";
+  if (arm != trace.front().target.has_value()) {
+    throw ConfigError(fmt::format("{}: a trace of the {} with a map of the {} ({})", opt.trace,
+                                  trace.front().target ? "arm" : "hexapod", map.info.robot,
+                                  map_path));
+  }
+  const adapt::Repertoire repertoire =
+      arm ? robots::arm::target_repertoire(
+                map.elites, robots::arm::Point{(*trace.front().target)[0],
+                                               (*trace.front().target)[1]})
+          : adapt::Repertoire::from_elites(map.elites);
+  adapt::MboaConfig config = arm ? robots::arm::mboa_config() : adapt::MboaConfig{};
   config.max_trials = static_cast<int>(trace.size());
   adapt::Mboa mboa(repertoire, config);
   const std::size_t n = map.elites.size();
@@ -390,7 +420,8 @@ void add_plot_command(CLI::App& app) {
       "adapt", "The predicted performance over the map after each trial of an adaptation, with "
                "the tested entries and arrows between them (Extended Data Fig. 5/6)");
   a->add_option("trace", adapt_opt->trace, "the CSV of `ite adapt --trace`")->required();
-  a->add_option("--map", adapt_opt->map, "the map the adaptation used (default: the shipped map)");
+  a->add_option("--map", adapt_opt->map,
+                "the map the adaptation used (default: the shipped hexapod or arm map)");
   a->add_option("--out", adapt_opt->out, "output folder")->capture_default_str();
   a->callback([adapt_opt] { run_plot_adapt(*adapt_opt); });
 

@@ -57,7 +57,7 @@ def figure(coords, means, t_coords, t_obs, a, normalised):
         values = means
         # a few very poor predictions would squash the scale: clip at the 2nd percentile
         vmin, vmax = np.nanpercentile(values, 2), np.nanmax(values)
-        label = "predicted performance (m in 5 s)"
+        label = "predicted performance"
     cmap = plt.get_cmap("viridis").copy()
     cmap.set_bad("white")
     im = None

@@ -22,6 +22,7 @@ def main():
     ap.add_argument("--cells-per-dim", default="")
     ap.add_argument("--x-labels", default="", help="bin centres of dimension 0, comma-separated")
     ap.add_argument("--y-labels", default="", help="bin centres of dimension 1, comma-separated")
+    ap.add_argument("--bounds", default="", help="2-D grids: lower0,upper0,lower1,upper1")
     a = ap.parse_args()
 
     rows = common.read_csv(a.csv, required=["cell", "fitness"])
@@ -42,11 +43,22 @@ def main():
         fig, ax = plt.subplots(figsize=(size, size * rows_px / cols_px + 0.8))
         cmap = plt.get_cmap("viridis").copy()
         cmap.set_bad("white")
-        im = ax.imshow(img, origin="lower", cmap=cmap, interpolation="nearest")
-        layout.draw_block_lines(ax, cpd)
-        layout.axis_labels(ax, len(cpd), a.robot)
-        layout.outer_ticks(ax, cpd, a.x_labels.split(",") if a.x_labels else [],
-                           a.y_labels.split(",") if a.y_labels else [])
+        if len(cpd) == 2 and a.bounds:
+            lo0, hi0, lo1, hi1 = (float(v) for v in a.bounds.split(","))
+            im = ax.imshow(img, origin="lower", cmap=cmap, interpolation="nearest",
+                           extent=(lo0, hi0, lo1, hi1))
+            if a.robot == "arm":
+                ax.set_xlabel("end-effector x (m)")
+                ax.set_ylabel("end-effector y (m)")
+                ax.plot([0], [0], marker="o", color="red", ms=5)  # the arm's base
+            else:
+                layout.axis_labels(ax, 2, a.robot)
+        else:
+            im = ax.imshow(img, origin="lower", cmap=cmap, interpolation="nearest")
+            layout.draw_block_lines(ax, cpd)
+            layout.axis_labels(ax, len(cpd), a.robot)
+            layout.outer_ticks(ax, cpd, a.x_labels.split(",") if a.x_labels else [],
+                               a.y_labels.split(",") if a.y_labels else [])
     else:
         fig, ax = plt.subplots(figsize=(8, 7))
         order = np.argsort(fitness)
@@ -55,7 +67,9 @@ def main():
         ax.set_xlabel("descriptor 0")
         ax.set_ylabel("descriptor 1")
     cb = fig.colorbar(im, ax=ax, shrink=0.8)
-    cb.set_label("performance (fitness)" if a.robot != "hexapod" else "distance walked in 5 s (m)")
+    labels = {"hexapod": "distance walked in 5 s (m)",
+              "arm": "- variance of the joint angles (straighter is better)"}
+    cb.set_label(labels.get(a.robot, "performance (fitness)"))
     ax.set_title(f"{a.title}\n{stats}; empty cells white", fontsize=9)
     common.save(fig, a.out)
 

@@ -104,6 +104,27 @@ TEST(PlotCliTest, AdaptFiguresReplayTheTraceExactly) {
   fs::remove_all(dir);
 }
 
+TEST(PlotCliTest, ArmMapAndAdaptationFigures) {
+  const fs::path dir = scratch("arm");
+  const std::string arm_map = std::string(ITE_SOURCE_DATA_DIR) + "/maps/arm";
+  CliRun r = run_cli("plot map " + arm_map + " --out " + (dir / "arm.png").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  expect_png(dir / "arm.png", 500, 500);
+  const std::string trace = (dir / "arm_trace.csv").string();
+  r = run_cli("adapt --robot arm --damage stuck:3 --quiet --trace " + trace);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // the arm's M-BOA (its prior: -distance to the target) replays every recorded prediction
+  r = run_cli("plot adapt " + trace + " --out " + (dir / "figs").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  expect_png(dir / "figs" / "predicted.png", 400, 300);
+  // an arm trace over the hexapod's map is refused
+  r = run_cli("plot adapt " + trace + " --map " + kShippedMap + " --out " +
+              (dir / "figs2").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("a trace of the arm with a map of the hexapod"));
+  fs::remove_all(dir);
+}
+
 TEST(PlotCliTest, ProgressFigureFromTheRunsStats) {
   const fs::path dir = scratch("progress");
   const CliRun r = run_cli("plot progress " + kShippedMap + " --out " +
