@@ -298,6 +298,12 @@ void run_plot_adapt(const PlotAdaptOptions& opt) {
   const std::string map_path =
       !opt.map.empty() ? opt.map : (trace.front().target ? default_arm_map() : default_map_path());
   const io::MapFile map = io::read_map(map_path);
+  const bool arm = map.info.robot == "arm";
+  if (arm != trace.front().target.has_value()) {
+    throw ConfigError(fmt::format("{}: a trace of the {} with a map of the {} ({})", opt.trace,
+                                  trace.front().target ? "arm" : "hexapod", map.info.robot,
+                                  map_path));
+  }
   for (const TraceRow& r : trace) {
     if (r.entry < 0) {
       throw ConfigError(fmt::format(
@@ -315,12 +321,6 @@ void run_plot_adapt(const PlotAdaptOptions& opt) {
   }
   // replay the observations through M-BOA: the posterior mean after each trial
   // the hexapod's M-BOA: the map's fitness as prior; the arm's: -distance to its target
-  const bool arm = map.info.robot == "arm";
-  if (arm != trace.front().target.has_value()) {
-    throw ConfigError(fmt::format("{}: a trace of the {} with a map of the {} ({})", opt.trace,
-                                  trace.front().target ? "arm" : "hexapod", map.info.robot,
-                                  map_path));
-  }
   const adapt::Repertoire repertoire =
       arm ? robots::arm::target_repertoire(
                 map.elites, robots::arm::Point{(*trace.front().target)[0],
