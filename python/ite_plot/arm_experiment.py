@@ -9,7 +9,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from ite_plot.common import fail, plt, read_csv, save  # noqa: E402
+from ite_plot.common import fail, plt, read_csv, save, write_report  # noqa: E402
 
 COLUMNS = ("condition_index", "condition", "replicate", "method", "success", "trials_to_success",
            "distance_after_trials_m", "trials")
@@ -42,6 +42,50 @@ def main(argv):
         d["n"] += 1
     for ext in (".png", ".svg"):  # save() closes the figure: draw it once per format
         save(figure(names, data, rows), stem + ext)
+    report(names, data, stem)
+
+
+def report(names, data, stem):
+    """report.md / report.html beside the figure: the paper's claims (Extended Data Fig. 7) and
+    ours, per condition."""
+    import statistics
+
+    folder = os.path.dirname(os.path.abspath(stem))
+    fig = os.path.basename(stem) + ".png"
+
+    def pooled(method):
+        runs = [d for (c, m), d in data.items() if m == method]
+        n = sum(d["n"] for d in runs)
+        success = sum(d["success"] for d in runs)
+        trials = [t for d in runs for t in d["trials"]]
+        dist = [x for d in runs for x in d["distance"]]
+        return n, success / n if n else 0.0, statistics.median(trials), statistics.median(dist)
+
+    n_i, s_i, t_i, d_i = pooled("ite")
+    n_b, s_b, t_b, d_b = pooled("bo")
+    lines = ["# ite experiment arm: the planar arm (Extended Data Fig. 7)", "",
+             f"{len(names)} damage conditions, {n_i} IT&E and {n_b} plain-BO runs; a failed "
+             "run counts as budget + 1 trials.", "",
+             "## The paper's claims and ours", "", "| the paper | ours | |", "|---|---|---|",
+             f"| IT&E reaches the target (within 5 cm) more often than plain BO | {100 * s_i:.0f} % "
+             f"vs {100 * s_b:.0f} % | {'agrees' if s_i > s_b else 'differs'} |",
+             f"| IT&E needs fewer trials than plain BO | median {t_i:g} vs {t_b:g} trials | "
+             f"{'agrees' if t_i < t_b else 'differs'} |",
+             f"| IT&E ends closer to the target after the budget | median {d_i:.1f} cm vs "
+             f"{d_b:.1f} cm | {'agrees' if d_i < d_b else 'differs'} |",
+             "", "## Figure", "", f"![{fig}]({fig})", "", "## Per condition", "",
+             "| condition | IT&E success | BO success | IT&E median trials | BO median trials |",
+             "|---|---|---|---|---|"]
+    for c in sorted(names):
+        i = data.get((c, "ite"), {"n": 0})
+        b = data.get((c, "bo"), {"n": 0})
+        def rate(d):
+            return f"{100 * d['success'] / d['n']:.0f} %" if d["n"] else "-"
+        def med(d):
+            return f"{statistics.median(d['trials']):g}" if d["n"] else "-"
+        lines.append(f"| {names[c]} | {rate(i)} | {rate(b)} | {med(i)} | {med(b)} |")
+    lines += ["", "Raw results: `raw.csv`; summary: `summary.csv`, `summary.json`.", ""]
+    write_report(folder, lines)
 
 
 def figure(names, data, rows):

@@ -51,3 +51,58 @@ def read_csv(path, required=()):
         if missing:
             fail(f"{path}: missing column(s) {', '.join(missing)}")
     return rows
+
+
+def write_report(folder, lines):
+    """Writes FOLDER/report.md (the markdown lines) and FOLDER/report.html (a static page of the
+    same: headings, paragraphs, images and pipe tables; a last column reading 'agrees' or
+    'differs' is coloured), each atomically."""
+    import html
+
+    md = "\n".join(lines)
+    tmp = os.path.join(folder, ".report.md.tmp")
+    with open(tmp, "w") as f:
+        f.write(md)
+    os.replace(tmp, os.path.join(folder, "report.md"))
+
+    body = []
+    in_table = False
+    for line in lines:
+        if line.startswith("|"):
+            cells = [html.escape(c.strip()) for c in line.strip("|").split("|")]
+            if set(line) <= set("|-"):
+                continue
+            if not in_table:
+                body.append("<table>")
+                in_table = True
+                body.append("<tr>" + "".join(f"<th>{c}</th>" for c in cells) + "</tr>")
+                continue
+            cls = ""
+            if cells and cells[-1] in ("agrees", "differs"):
+                cls = f' class="{cells[-1]}"'
+            body.append(f"<tr{cls}>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
+            continue
+        if in_table:
+            body.append("</table>")
+            in_table = False
+        if line.startswith("# "):
+            body.append(f"<h1>{html.escape(line[2:])}</h1>")
+        elif line.startswith("## "):
+            body.append(f"<h2>{html.escape(line[3:])}</h2>")
+        elif line.startswith("!["):
+            src = line[line.index("(") + 1:-1]
+            body.append(f'<p><img src="{html.escape(src)}" style="max-width:100%"></p>')
+        elif line:
+            body.append(f"<p>{html.escape(line)}</p>")
+    if in_table:
+        body.append("</table>")
+    title = lines[0][2:] if lines and lines[0].startswith("# ") else "ite report"
+    page = ("<!doctype html><html><head><meta charset='utf-8'><title>" + html.escape(title)
+            + "</title><style>body{font-family:sans-serif;max-width:1100px;margin:2em auto}"
+            "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:3px 8px;"
+            "font-size:90%}tr.agrees td:last-child{color:#070}tr.differs td:last-child"
+            "{color:#b00}</style></head><body>" + "\n".join(body) + "</body></html>\n")
+    tmp = os.path.join(folder, ".report.html.tmp")
+    with open(tmp, "w") as f:
+        f.write(page)
+    os.replace(tmp, os.path.join(folder, "report.html"))

@@ -4,7 +4,6 @@ Reads DIR/summary.json and DIR/raw.csv; writes DIR/<figure>.png and .svg, DIR/re
 DIR/report.html (the figures beside the paper's claims, and whether ours agree).
 """
 import argparse
-import html
 import json
 import os
 import sys
@@ -228,52 +227,7 @@ def report(summary, figures, folder):
     lines += ["", "Raw results: `raw.csv` (one adaptation per row; `curve` = the true performance "
               "of the best-observed controller after each trial). Summary: `summary.csv`, "
               "`summary.json`.", ""]
-    md = "\n".join(lines)
-    tmp = os.path.join(folder, ".report.md.tmp")
-    with open(tmp, "w") as f:
-        f.write(md)
-    os.replace(tmp, os.path.join(folder, "report.md"))
-
-    body = []
-    in_table = False
-    for line in lines:
-        if line.startswith("|"):
-            cells = [html.escape(c.strip()) for c in line.strip("|").split("|")]
-            if set(line) <= set("|-"):
-                continue
-            if not in_table:
-                body.append("<table>")
-                in_table = True
-                body.append("<tr>" + "".join(f"<th>{c}</th>" for c in cells) + "</tr>")
-                continue
-            cls = ""
-            if cells and cells[-1] in ("agrees", "differs"):
-                cls = f' class="{cells[-1]}"'
-            body.append(f"<tr{cls}>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
-            continue
-        if in_table:
-            body.append("</table>")
-            in_table = False
-        if line.startswith("# "):
-            body.append(f"<h1>{html.escape(line[2:])}</h1>")
-        elif line.startswith("## "):
-            body.append(f"<h2>{html.escape(line[3:])}</h2>")
-        elif line.startswith("!["):
-            src = line[line.index("(") + 1:-1]
-            body.append(f'<p><img src="{html.escape(src)}" style="max-width:100%"></p>')
-        elif line:
-            body.append(f"<p>{html.escape(line)}</p>")
-    if in_table:
-        body.append("</table>")
-    page = ("<!doctype html><html><head><meta charset='utf-8'><title>"
-            + html.escape(lines[0][2:]) + "</title><style>body{font-family:sans-serif;max-width:"
-            "1100px;margin:2em auto}table{border-collapse:collapse}td,th{border:1px solid #ccc;"
-            "padding:3px 8px;font-size:90%}tr.agrees td:last-child{color:#070}tr.differs "
-            "td:last-child{color:#b00}</style></head><body>" + "\n".join(body) + "</body></html>\n")
-    tmp = os.path.join(folder, ".report.html.tmp")
-    with open(tmp, "w") as f:
-        f.write(page)
-    os.replace(tmp, os.path.join(folder, "report.html"))
+    common.write_report(folder, lines)
 
 
 def main():

@@ -235,6 +235,8 @@ TEST(ArmCliTest, ExperimentWritesTheFigures) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_GT(fs::file_size(dir / "arm_experiment.png"), 10000u);
   EXPECT_THAT(read_file(dir / "arm_experiment.svg"), HasSubstr("<svg"));
+  EXPECT_THAT(read_file(dir / "report.md"), HasSubstr("## The paper's claims and ours"));
+  EXPECT_THAT(read_file(dir / "report.html"), HasSubstr("<img src=\"arm_experiment.png\""));
   EXPECT_TRUE(fs::exists(dir / "summary.json"));
   fs::remove_all(dir);
 }
