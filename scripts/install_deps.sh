@@ -8,7 +8,7 @@ packages=(
   libode-dev libeigen3-dev libcli11-dev nlohmann-json3-dev libfmt-dev libtomlplusplus-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   zlib1g-dev libopenmpi-dev openmpi-bin
-  libmujoco-dev libqhull-dev libosmesa6-dev ffmpeg python3 python3-matplotlib python3-numpy
+  libmujoco-dev libqhull-dev libgl-dev libopengl-dev libosmesa6-dev ffmpeg python3 python3-matplotlib python3-numpy
 )
 
 missing=()
