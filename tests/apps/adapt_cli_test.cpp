@@ -68,7 +68,7 @@ TEST(AdaptCliTest, WithoutNoiseTheBestPerformanceIsWhatTheBestControllerDoes) {
 }
 
 TEST(AdaptCliTest, TheSeedFixesTheRunAndTheTraceIsWritten) {
-  const auto trace = fs::temp_directory_path() / "ite_adapt_test_trace.csv";
+  const auto trace = fs::temp_directory_path() / ("ite_adapt_test_" + std::to_string(getpid()) + "_trace.csv");
   fs::remove(trace);
   const CliRun a = run_cli("adapt --quiet --json --damage shortened:2 --seed 7 --trace " +
                            trace.string());

@@ -29,14 +29,16 @@ using ite::test::CliRun;
 using ite::test::run_cli;
 
 fs::path fresh(const std::string& name) {
-  const auto dir = fs::temp_directory_path() / ("ite_map_test_" + name);
+  // the pid keeps two suites running at once on one machine apart
+  const auto dir =
+      fs::temp_directory_path() / ("ite_map_test_" + std::to_string(getpid()) + "_" + name);
   fs::remove_all(dir);
   return dir;
 }
 
 /// a small, fast MAP-Elites run: 1 s trials, batches of 50
 fs::path small_config() {
-  const auto path = fs::temp_directory_path() / "ite_map_test_small.toml";
+  const auto path = fs::temp_directory_path() / ("ite_map_test_" + std::to_string(getpid()) + "_small.toml");
   std::ofstream(path) << "[map]\nevaluations = 300\nseed = 11\ncheckpoint_every = 1\n"
                          "[map_elites]\nnum_random_init = 50\nbatch_size = 50\n"
                          "[evaluation]\nduration_s = 1.0\n";
@@ -183,7 +185,7 @@ TEST(MapCliTest, InfoImportExportRoundTrip) {
   }
   EXPECT_EQ(j["best"].get<double>(), best);
 
-  const auto text = fs::temp_directory_path() / "ite_map_test_2015.dat";
+  const auto text = fs::temp_directory_path() / ("ite_map_test_" + std::to_string(getpid()) + "_2015.dat");
   ASSERT_EQ(run_cli("map export --format ite2015 " + dir.string() + " --out " + text.string())
                 .exit_code,
             0);
@@ -225,7 +227,7 @@ TEST(MapCliTest, AlternativeDescriptorsBuildTheirOwnMaps) {
 }
 
 TEST(MapCliTest, ACvtMapSavesItsCentroidsAndResumes) {
-  const auto cfg = fs::temp_directory_path() / "ite_map_test_cvt.toml";
+  const auto cfg = fs::temp_directory_path() / ("ite_map_test_" + std::to_string(getpid()) + "_cvt.toml");
   std::ofstream(cfg) << "[map]\nseed = 2\ncells = \"cvt\"\ncvt_cells = 300\ncvt_samples = 3000\n"
                         "checkpoint_every = 1\n[map_elites]\nnum_random_init = 50\n"
                         "batch_size = 50\n[evaluation]\nduration_s = 1.0\n";
@@ -251,7 +253,7 @@ TEST(MapCliTest, BadInputsGiveClearErrors) {
   const CliRun no_budget = run_cli("map --out " + dir.string());
   EXPECT_EQ(no_budget.exit_code, 2);
   EXPECT_THAT(no_budget.err, HasSubstr("--evals"));
-  const auto bad_cfg = fs::temp_directory_path() / "ite_map_test_bad.toml";
+  const auto bad_cfg = fs::temp_directory_path() / ("ite_map_test_" + std::to_string(getpid()) + "_bad.toml");
   std::ofstream(bad_cfg) << "[map_elites]\nbatch_size = 50\nbatchsize = 3\n";
   const CliRun unknown = run_cli("map --config " + bad_cfg.string() + " --out " + dir.string() +
                                  " --evals 10");
