@@ -1,6 +1,7 @@
 // `--robot arm` for `ite map`, `ite eval` and `ite adapt`: the 8-joint planar arm of Cully et al.
 // 2015 (Extended Data Fig. 7; docs/arm.md).
 #include "apps/ite/arm_commands.hpp"
+#include "apps/ite/commands.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -176,28 +177,8 @@ std::string stats_row(const qd::GenerationStats& g, double elapsed_s) {
 }
 
 std::vector<double> parse_numbers(const std::string& text, const std::string& where) {
-  std::string s = text;
-  for (char& ch : s) {
-    if (ch == ',') {
-      ch = ' ';
-    }
-  }
-  std::istringstream in(s);
-  std::vector<double> out;
-  std::string token;
-  while (in >> token) {
-    std::size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(token, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != token.size()) {
-      throw ConfigError(fmt::format("{}: '{}' is not a number", where, token));
-    }
-    out.push_back(v);
-  }
+  const std::vector<double> out = parse_number_list(
+      text, where, /*commas=*/true, [](double) { return true; }, "a number");
   if (out.size() != static_cast<std::size_t>(arm::kNumJoints)) {
     throw ConfigError(
         fmt::format("{}: {} numbers, expected 8 joint commands in [0, 1] (the "

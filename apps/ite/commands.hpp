@@ -67,6 +67,15 @@ void add_render_command(CLI::App& app);
 /// Adds `ite plot` (map, adapt, progress).
 void add_plot_command(CLI::App& app);
 
+/// The numbers of a `--params`-like text, separated by whitespace (and commas when `commas`).
+/// @param where names the source in the message (e.g. "--params" or "FILE:LINE")
+/// @param accept whether a parsed value is acceptable; `what` says what is expected
+/// @throws ite::ConfigError "WHERE: 'TOKEN' is not WHAT" for a token that is not a number or
+///         not accepted
+[[nodiscard]] std::vector<double> parse_number_list(const std::string& text,
+                                                    const std::string& where, bool commas,
+                                                    bool (*accept)(double), const char* what);
+
 /// Adds `ite eval` to the application; the callback runs the command.
 void add_eval_command(CLI::App& app);
 

@@ -2,6 +2,8 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <sstream>
 #include <cstdlib>
 #include <chrono>
 #include <cmath>
@@ -281,6 +283,31 @@ std::string default_map_path() {
     return std::string(dir) + "/maps/hexapod_duty";
   }
   return std::string(ITE_SOURCE_DATA_DIR) + "/maps/hexapod_duty";
+}
+
+std::vector<double> parse_number_list(const std::string& text, const std::string& where,
+                                      bool commas, bool (*accept)(double), const char* what) {
+  std::string s = text;
+  if (commas) {
+    std::replace(s.begin(), s.end(), ',', ' ');
+  }
+  std::istringstream in(s);
+  std::vector<double> out;
+  std::string token;
+  while (in >> token) {
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(token, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != token.size() || !accept(v)) {
+      throw ConfigError(fmt::format("{}: '{}' is not {}", where, token, what));
+    }
+    out.push_back(v);
+  }
+  return out;
 }
 
 double slope_flag_rad(double slope_deg) {

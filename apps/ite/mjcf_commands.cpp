@@ -1,6 +1,8 @@
 // `ite eval` and `ite map` on a user's own robot: --robot mjcf:FILE.xml (docs/mujoco.md).
 #include "apps/ite/mjcf_commands.hpp"
 
+#include "apps/ite/commands.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -49,22 +51,9 @@ sim::mujoco::MjcfRobotConfig robot_config_of(const std::string& robot,
 }
 
 std::vector<double> parse_genome(const std::string& text, int dim, const std::string& where) {
-  std::istringstream in(text);
-  std::vector<double> g;
-  std::string token;
-  while (in >> token) {
-    std::size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(token, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != token.size() || !std::isfinite(v) || v < 0.0 || v > 1.0) {
-      throw ConfigError(fmt::format("{}: '{}' is not a number in [0, 1]", where, token));
-    }
-    g.push_back(v);
-  }
+  const std::vector<double> g = parse_number_list(
+      text, where, /*commas=*/false,
+      [](double v) { return std::isfinite(v) && v >= 0.0 && v <= 1.0; }, "a number in [0, 1]");
   if (static_cast<int>(g.size()) != dim) {
     throw ConfigError(
         fmt::format("{}: {} numbers, expected {} (3 per signal group)", where, g.size(), dim));
