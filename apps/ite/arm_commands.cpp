@@ -2,6 +2,7 @@
 // 2015 (Extended Data Fig. 7; docs/arm.md).
 #include "apps/ite/arm_commands.hpp"
 #include "apps/ite/commands.hpp"
+#include "apps/ite/map_run.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -165,17 +166,6 @@ void load_arm_config(const std::filesystem::path& path, ArmMapConfig& c) {
   }
 }
 
-const char* kStatsHeader =
-    "generation,evaluations,batch_size,invalid,new,improved,elites,coverage,best,mean,qd_score,"
-    "elapsed_s\n";
-
-std::string stats_row(const qd::GenerationStats& g, double elapsed_s) {
-  return fmt::format("{},{},{},{},{},{},{},{:.6f},{:.6f},{:.6f},{:.4f},{:.3f}\n", g.generation,
-                     g.num_evaluations, g.batch_size, g.num_invalid, g.num_new, g.num_improved,
-                     g.archive.num_elites, g.archive.coverage, g.archive.best_fitness,
-                     g.archive.mean_fitness, g.archive.qd_score, elapsed_s);
-}
-
 std::vector<double> parse_numbers(const std::string& text, const std::string& where) {
   const std::vector<double> out = parse_number_list(
       text, where, /*commas=*/true, [](double) { return true; }, "a number");
@@ -216,20 +206,7 @@ io::MapFile read_arm_map(const std::string& path, const char* flag) {
   return map;
 }
 
-bool is_arm_run_dir(const std::filesystem::path& dir) {
-  const std::filesystem::path path = dir / "config.toml";
-  if (!std::filesystem::is_regular_file(path)) {
-    return false;
-  }
-  try {
-    const toml::table root = toml::parse_file(path.string());
-    return root["map"]["robot"].value_or(std::string()) == "arm";
-  } catch (const toml::parse_error&) {
-    return false;
-  }
-}
-
-void run_arm_map(const ArmMapOptions& opt) {
+void run_arm_map(const ArmMapOptions& opt, Distributed& dist) {
   const std::filesystem::path dir = opt.resume.empty() ? opt.out : opt.resume;
   ArmMapConfig config;
   std::optional<io::MapFile> checkpoint;
@@ -240,11 +217,8 @@ void run_arm_map(const ArmMapOptions& opt) {
           "only --evals and --threads may be given");
     }
     load_arm_config(dir / "config.toml", config);
-    checkpoint = read_arm_map(dir.string(), "--resume");
-    if (!checkpoint->rng_state) {
-      throw IoError(fmt::format("{}: the map has no checkpoint state (not written by ite map?)",
-                                dir.string()));
-    }
+    checkpoint = read_checkpoint(dir);
+    (void)read_arm_map(dir.string(), "--resume");
   } else {
     if (opt.out.empty()) {
       throw ConfigError("ite map: --out DIR is required (or --resume DIR)");
@@ -255,12 +229,7 @@ void run_arm_map(const ArmMapOptions& opt) {
     if (opt.seed_given) {
       config.seed = opt.seed;
     }
-    if (std::filesystem::exists(dir / "map.toml")) {
-      throw ConfigError(
-          fmt::format("--out {}: already holds a map; continue it with --resume {} "
-                      "or choose another directory",
-                      dir.string(), dir.string()));
-    }
+    require_new_run_dir(dir);
   }
   if (opt.evals > 0) {
     config.evaluations = opt.evals;
@@ -274,107 +243,44 @@ void run_arm_map(const ArmMapOptions& opt) {
   config.map_elites.seed = config.seed;
   config.validate();
 
-  const qd::Grid grid(arm::grid_config(config.cells_per_dim));
-  qd::MapElites me(config.map_elites, grid,
-                   std::make_unique<qd::PolynomialMutationEmitter>(config.polynomial));
-  std::vector<std::string> rows;
-  double elapsed_offset = 0.0;
-  if (checkpoint) {
-    me.restore_state(qd::MapElitesState{.elites = checkpoint->elites,
-                                        .rng_state = *checkpoint->rng_state,
-                                        .num_evaluations = checkpoint->info.num_evaluations,
-                                        .num_generations = checkpoint->info.num_generations});
-    std::ifstream in(dir / "stats.csv");
-    std::string line;
-    std::getline(in, line);  // header
-    while (rows.size() < checkpoint->info.num_generations && std::getline(in, line)
-           && !line.empty()) {
-      elapsed_offset = std::stod(line.substr(line.rfind(',') + 1));
-      rows.push_back(line + "\n");
-    }
-  } else {
-    std::filesystem::create_directories(dir);
-    write_file_atomically(dir / "config.toml", config.to_toml());
-  }
-  io::MapInfo base_info;
-  base_info.robot = "arm";
-  base_info.descriptor = "end_effector";
-  base_info.damage = "intact";
-  base_info.emitter = "polynomial";
-  base_info.code_version = fmt::format("ite {} ({})", ite::version(), ite::git_revision());
-  base_info.engine = kEngine;
-  base_info.seed = config.seed;
-  base_info.evaluation = {{"performance", "-variance of the 8 joint angles (rad^2)"},
-                          {"descriptor", "end effector x, y (m)"},
-                          {"cells_per_dim", std::to_string(config.cells_per_dim)}};
-  const auto save = [&](const qd::MapElitesState& state) {
-    io::MapInfo info = base_info;
-    info.num_evaluations = state.num_evaluations;
-    info.num_generations = state.num_generations;
-    qd::Archive archive(grid, config.map_elites.archive);
-    for (const qd::Elite& e : state.elites) {
-      archive.restore(e);
-    }
-    io::MapFile map = io::map_from_archive(archive, info);
-    map.genome_dim = arm::kNumJoints;
-    map.rng_state = state.rng_state;
-    std::string csv = kStatsHeader;
-    for (const std::string& r : rows) {
-      csv += r;
-    }
-    write_file_atomically(dir / "stats.csv", csv);
-    io::write_map(dir, map);
-  };
-
   WorkerPool<arm::ArmEvaluator> pool(opt.threads,
                                      [] { return std::make_unique<arm::ArmEvaluator>(); });
-  if (!opt.quiet) {
-    fmt::print(stderr,
-               "ite map: arm ({} x {} cells, polynomial mutation eta {}, rate {}), {} "
-               "threads, seed {}, budget {} evaluations{}, writing {}\n",
-               config.cells_per_dim, config.cells_per_dim, config.polynomial.eta,
-               config.polynomial.mutation_rate, pool.num_threads(), config.seed, config.evaluations,
-               checkpoint ? fmt::format(", resumed at {}", me.num_evaluations()) : "",
-               dir.string());
-  }
-  const bool tty = isatty(fileno(stderr)) != 0;
-  auto last_print = std::chrono::steady_clock::now() - std::chrono::seconds(10);
-  std::vector<qd::Evaluation> evaluations;
-  while (me.num_evaluations() < config.evaluations) {
-    const qd::Batch batch = me.ask(config.evaluations - me.num_evaluations());
-    evaluations.assign(batch.size(), qd::Evaluation{});
-    pool.run(batch.size(), [&](arm::ArmEvaluator& evaluator, std::size_t i) {
-      evaluations[i] = evaluator.evaluate(batch.genomes[i]);
-    });
-    (void)me.tell(batch, evaluations);
-    const qd::GenerationStats& g = me.history().back();
-    rows.push_back(stats_row(g, elapsed_offset + g.elapsed_s));
-    const bool last = me.num_evaluations() >= config.evaluations;
-    if (me.num_generations() % static_cast<std::uint64_t>(config.checkpoint_every) == 0 || last) {
-      save(me.state());
-    }
-    const auto now = std::chrono::steady_clock::now();
-    if (!opt.quiet && (now - last_print > std::chrono::seconds(1) || last)) {
-      last_print = now;
-      fmt::print(stderr,
-                 "{}{:>10}/{} evals ({:5.1f}%) | coverage {:5.1f}% | best {:.4f} | mean "
-                 "{:.4f} | {:.1f} s{}",
-                 tty ? "\r" : "", me.num_evaluations(), config.evaluations,
-                 100.0 * static_cast<double>(me.num_evaluations())
-                     / static_cast<double>(config.evaluations),
-                 100.0 * g.archive.coverage, g.archive.best_fitness, g.archive.mean_fitness,
-                 elapsed_offset + g.elapsed_s, tty && !last ? "" : "\n");
-      std::fflush(stderr);
-    }
-  }
-  if (!opt.quiet) {
-    const qd::ArchiveStats s = me.archive().stats();
-    fmt::print(stderr,
-               "ite map: done: {} evaluations, {} elites ({:.1f}% of {} cells), best "
-               "{:.4f} rad^2, median {:.4f} rad^2; map in {}\n",
-               me.num_evaluations(), s.num_elites, 100.0 * s.coverage, grid.num_cells(),
-               s.best_fitness, s.median_fitness, dir.string());
-  }
+  MapRunSetup setup;
+  setup.dir = dir;
+  setup.budget = config.evaluations;
+  setup.checkpoint_every = config.checkpoint_every;
+  setup.map_elites = config.map_elites;
+  setup.emitter = std::make_unique<qd::PolynomialMutationEmitter>(config.polynomial);
+  setup.make_cells = [&] { return qd::CellSpace(qd::Grid(arm::grid_config(config.cells_per_dim))); };
+  setup.genome_dim = arm::kNumJoints;
+  setup.descriptor_dim = 2;
+  setup.info.robot = "arm";
+  setup.info.descriptor = "end_effector";
+  setup.info.damage = "intact";
+  setup.info.emitter = "polynomial";
+  setup.info.code_version = fmt::format("ite {} ({})", ite::version(), ite::git_revision());
+  setup.info.engine = kEngine;
+  setup.info.seed = config.seed;
+  setup.info.evaluation = {{"performance", "-variance of the 8 joint angles (rad^2)"},
+                           {"descriptor", "end effector x, y (m)"},
+                           {"cells_per_dim", std::to_string(config.cells_per_dim)}};
+  setup.checkpoint = std::move(checkpoint);
+  setup.config_toml = config.to_toml();
+  setup.banner = fmt::format("arm ({} x {} cells, polynomial mutation eta {}, rate {}), {} threads",
+                             config.cells_per_dim, config.cells_per_dim, config.polynomial.eta,
+                             config.polynomial.mutation_rate, pool.num_threads());
+  setup.fitness_unit = "rad^2";
+  setup.fitness_decimals = 4;
+  setup.quiet = opt.quiet;
+  const auto evaluate = [&](const std::vector<std::vector<double>>& genomes,
+                            std::span<const std::size_t> indices,
+                            std::vector<qd::Evaluation>& out) {
+    pool.run(
+        indices.size(),
+        [&](arm::ArmEvaluator& e, std::size_t k) { out[k] = e.evaluate(genomes[indices[k]]); },
+        &map_stop_flag());
+  };
+  drive_map(std::move(setup), dist, evaluate, map_stop_flag());
 }
 
 void run_arm_eval(const ArmEvalOptions& opt) {

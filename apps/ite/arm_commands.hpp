@@ -9,6 +9,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "apps/ite/distributed.hpp"
 #include "ite/io/map_io.hpp"
 
 namespace ite::app {
@@ -28,10 +29,7 @@ struct ArmMapOptions {
 
 /// Builds (or resumes) an arm map with MAP-Elites.
 /// @throws ite::ConfigError on bad flags or config; ite::IoError on file problems
-void run_arm_map(const ArmMapOptions& options);
-
-/// @returns true when DIR/config.toml is an arm map run's (map.robot = "arm")
-[[nodiscard]] bool is_arm_run_dir(const std::filesystem::path& dir);
+void run_arm_map(const ArmMapOptions& options, Distributed& dist);
 
 /// `ite eval --robot arm`.
 struct ArmEvalOptions {

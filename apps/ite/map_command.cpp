@@ -1,12 +1,8 @@
 // `ite map`: build a behaviour-performance map with MAP-Elites (step 1 of IT&E), and the map
 // file tools `ite map info | import | export`.
-#include <unistd.h>
 
 #include <CLI/CLI.hpp>
-#include <atomic>
-#include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <fmt/core.h>
 #include <fstream>
@@ -21,6 +17,7 @@
 #include "apps/ite/commands.hpp"
 #include "apps/ite/distributed.hpp"
 #include "apps/ite/map_config.hpp"
+#include "apps/ite/map_run.hpp"
 #include "apps/ite/mjcf_commands.hpp"
 #include "apps/ite/physics_option.hpp"
 #include "ite/core/atomic_file.hpp"
@@ -51,11 +48,6 @@ struct Worker {
   hx::Telemetry telemetry;
 };
 
-// set by SIGINT/SIGTERM: the run checkpoints and stops
-std::atomic<bool> g_stop_requested{false};
-
-extern "C" void on_stop_signal(int /*signal*/) { g_stop_requested.store(true); }
-
 struct MapOptions {
   std::string robot;
   std::uint64_t evals{0};
@@ -72,20 +64,6 @@ struct MapOptions {
   std::string robot_config;
 };
 
-std::string format_duration(double s) {
-  if (!std::isfinite(s) || s < 0) {
-    return "?";
-  }
-  const auto total = static_cast<long>(s);
-  if (total >= 3600) {
-    return fmt::format("{}h{:02d}m", total / 3600, static_cast<int>((total % 3600) / 60));
-  }
-  if (total >= 60) {
-    return fmt::format("{}m{:02d}s", total / 60, static_cast<int>(total % 60));
-  }
-  return fmt::format("{}s", total);
-}
-
 std::unique_ptr<qd::Emitter> make_emitter(const MapRunConfig& c) {
   if (c.emitter == "polynomial") {
     return std::make_unique<qd::PolynomialMutationEmitter>(c.polynomial);
@@ -94,39 +72,6 @@ std::unique_ptr<qd::Emitter> make_emitter(const MapRunConfig& c) {
     return std::make_unique<qd::IsoLineEmitter>(c.iso_line);
   }
   return std::make_unique<qd::SampledEmitter>(c.sampled);
-}
-
-const char* kStatsHeader =
-    "generation,evaluations,batch_size,invalid,new,improved,elites,coverage,best,mean,qd_score,"
-    "elapsed_s\n";
-
-std::string stats_row(const qd::GenerationStats& g, double elapsed_s) {
-  return fmt::format("{},{},{},{},{},{},{},{:.6f},{:.4f},{:.6f},{:.4f},{:.1f}\n", g.generation,
-                     g.num_evaluations, g.batch_size, g.num_invalid, g.num_new, g.num_improved,
-                     g.archive.num_elites, g.archive.coverage, g.archive.best_fitness,
-                     g.archive.mean_fitness, g.archive.qd_score, elapsed_s);
-}
-
-/// the stats rows of a run directory up to (and including) `generations`
-std::vector<std::string> read_stats_rows(const std::filesystem::path& path,
-                                         std::uint64_t generations, double& elapsed_s) {
-  std::vector<std::string> rows;
-  std::ifstream in(path);
-  std::string line;
-  bool header = true;
-  while (std::getline(in, line)) {
-    if (header) {
-      header = false;
-      continue;
-    }
-    if (rows.size() >= generations || line.empty()) {
-      break;
-    }
-    const auto comma = line.rfind(',');
-    elapsed_s = std::stod(line.substr(comma + 1));
-    rows.push_back(line + "\n");
-  }
-  return rows;
 }
 
 sim::WorldConfig world_of(const MapRunConfig& c) {
@@ -159,11 +104,6 @@ io::MapInfo info_of(const MapRunConfig& c) {
 }
 
 void run_map(const MapOptions& opt, Distributed& dist) {
-  if (is_mjcf_robot(opt.robot)) {
-    run_mjcf_map(opt.robot, opt.robot_config, opt.evals, opt.seed_given ? opt.seed : 1, opt.out,
-                 opt.threads, opt.quiet);
-    return;
-  }
   const std::filesystem::path dir = opt.resume.empty() ? opt.out : opt.resume;
   MapRunConfig config;
   std::optional<io::MapFile> checkpoint;
@@ -175,11 +115,7 @@ void run_map(const MapOptions& opt, Distributed& dist) {
                         "only --evals and --threads may be given");
     }
     load_map_config(dir / "config.toml", config);
-    checkpoint = io::read_map(dir);
-    if (!checkpoint->rng_state) {
-      throw IoError(fmt::format("{}: the map has no checkpoint state (not written by ite map?)",
-                                dir.string()));
-    }
+    checkpoint = read_checkpoint(dir);
   } else {
     if (opt.out.empty()) {
       throw ConfigError("ite map: --out DIR is required (or --resume DIR)");
@@ -199,11 +135,7 @@ void run_map(const MapOptions& opt, Distributed& dist) {
     if (!opt.physics.empty()) {
       config.physics = opt.physics;
     }
-    if (std::filesystem::exists(dir / "map.toml")) {
-      throw ConfigError(fmt::format("--out {}: already holds a map; continue it with --resume {} "
-                                    "or choose another directory",
-                                    dir.string(), dir.string()));
-    }
+    require_new_run_dir(dir);
   }
   if (opt.evals > 0) {
     config.evaluations = opt.evals;
@@ -255,131 +187,37 @@ void run_map(const MapOptions& opt, Distributed& dist) {
                                    : std::vector<double>(static_cast<std::size_t>(spec.dims), 0.0);
           out[k] = std::move(e);
         },
-        &g_stop_requested);
+        &map_stop_flag());
   };
-  if (!dist.is_root()) {
-    dist.serve(evaluate_local, g_stop_requested);
-    return;
-  }
 
-  // the cells: the descriptor's grid, or a CVT over the same box (saved with the map)
-  qd::CellSpace cells = qd::Grid(spec.grid);
-  if (checkpoint) {
-    cells = checkpoint->cells;
-  } else if (config.cells == "cvt") {
+  MapRunSetup setup;
+  setup.dir = dir;
+  setup.budget = config.evaluations;
+  setup.checkpoint_every = config.checkpoint_every;
+  setup.map_elites = config.map_elites;
+  setup.emitter = make_emitter(config);
+  setup.make_cells = [&]() -> qd::CellSpace {
+    // the descriptor's grid, or a CVT over the same box (saved with the map)
+    if (config.cells != "cvt") {
+      return qd::Grid(spec.grid);
+    }
     qd::CvtConfig cvt;
     cvt.num_centroids = config.cvt_cells;
     cvt.num_samples = config.cvt_samples;
     cvt.lower = spec.grid.lower;
     cvt.upper = spec.grid.upper;
     cvt.seed = config.seed;
-    cells = qd::Cvt::build(cvt, pool.num_threads());
-  }
-  const std::size_t descriptor_dim = spec.grid.lower.size();
-  qd::MapElites me(config.map_elites, cells, make_emitter(config));
-  std::vector<std::string> rows;
-  double elapsed_offset = 0.0;
-  if (checkpoint) {
-    qd::MapElitesState state;
-    state.elites = checkpoint->elites;
-    state.rng_state = *checkpoint->rng_state;
-    state.num_evaluations = checkpoint->info.num_evaluations;
-    state.num_generations = checkpoint->info.num_generations;
-    me.restore_state(state);
-    rows = read_stats_rows(dir / "stats.csv", state.num_generations, elapsed_offset);
-  } else {
-    std::filesystem::create_directories(dir);
-    write_file_atomically(dir / "config.toml", config.to_toml());
-  }
-  const io::MapInfo base_info = info_of(config);
-
-  const auto save = [&](const qd::MapElitesState& state) {
-    io::MapInfo info = base_info;
-    info.num_evaluations = state.num_evaluations;
-    info.num_generations = state.num_generations;
-    qd::Archive archive(cells, config.map_elites.archive);
-    for (const qd::Elite& e : state.elites) {
-      archive.restore(e);
-    }
-    io::MapFile map = io::map_from_archive(archive, info);
-    map.genome_dim = hx::kNumParams;
-    map.rng_state = state.rng_state;
-    std::string csv = kStatsHeader;
-    for (const auto& r : rows) {
-      csv += r;
-    }
-    write_file_atomically(dir / "stats.csv", csv);
-    io::write_map(dir, map);
+    return qd::Cvt::build(cvt, pool.num_threads());
   };
-
-  const bool tty = isatty(fileno(stderr)) != 0;
-  const auto t0 = std::chrono::steady_clock::now();
-  const std::uint64_t start_evals = me.num_evaluations();
-  auto last_print = t0 - std::chrono::seconds(10);
-  if (!opt.quiet) {
-    fmt::print(stderr, "ite map: {} on {} ({}), {} threads x {} rank(s), seed {}, budget {} "
-               "evaluations{}, writing {}\n",
-               config.robot, sim::engine_version(physics), damage.to_string(), pool.num_threads(),
-               dist.size(), config.seed, config.evaluations,
-               checkpoint ? fmt::format(", resumed at {}", me.num_evaluations()) : "",
-               dir.string());
-  }
-  std::vector<qd::Evaluation> evaluations;
-  while (me.num_evaluations() < config.evaluations) {
-    // the state before this generation: what a checkpoint holds if the batch is interrupted
-    const std::string rng_before = me.rng().state();
-    const qd::Batch batch = me.ask(config.evaluations - me.num_evaluations());
-    evaluations.assign(batch.size(), qd::Evaluation{});
-    const bool complete = dist.evaluate(batch.genomes, descriptor_dim, evaluations,
-                                        evaluate_local, g_stop_requested);
-    if (!complete || g_stop_requested.load()) {
-      qd::MapElitesState state;
-      state.rng_state = rng_before;
-      state.num_evaluations = batch.first_evaluation_index;
-      state.num_generations = me.num_generations();
-      me.archive().for_each_elite([&](const qd::Elite& e) { state.elites.push_back(e); });
-      save(state);
-      dist.stop();
-      if (!opt.quiet) {
-        fmt::print(stderr, "\nite map: interrupted; checkpoint at {} evaluations in {}; continue "
-                   "with: ite map --resume {}\n",
-                   state.num_evaluations, dir.string(), dir.string());
-      }
-      throw Interrupted();
-    }
-    (void)me.tell(batch, evaluations);
-    const qd::GenerationStats& g = me.history().back();
-    rows.push_back(stats_row(g, elapsed_offset + g.elapsed_s));
-    const bool last = me.num_evaluations() >= config.evaluations;
-    if (me.num_generations() % static_cast<std::uint64_t>(config.checkpoint_every) == 0 || last) {
-      save(me.state());
-    }
-    const auto now = std::chrono::steady_clock::now();
-    if (!opt.quiet && (now - last_print > std::chrono::seconds(1) || last)) {
-      last_print = now;
-      const double elapsed = std::chrono::duration<double>(now - t0).count();
-      const double rate = static_cast<double>(me.num_evaluations() - start_evals) / elapsed;
-      const double eta = static_cast<double>(config.evaluations - me.num_evaluations()) / rate;
-      fmt::print(stderr,
-                 "{}{:>10}/{} evals ({:5.1f}%) | {:6.1f} evals/s | ETA {:>7} | coverage {:5.1f}% "
-                 "| best {:.2f} | mean {:.2f} | QD {:.0f}{}",
-                 tty ? "\r" : "", me.num_evaluations(), config.evaluations,
-                 100.0 * static_cast<double>(me.num_evaluations())
-                     / static_cast<double>(config.evaluations),
-                 rate, format_duration(eta), 100.0 * g.archive.coverage, g.archive.best_fitness,
-                 g.archive.mean_fitness, g.archive.qd_score, tty && !last ? "" : "\n");
-      std::fflush(stderr);
-    }
-  }
-  dist.stop();
-  if (!opt.quiet) {
-    const qd::ArchiveStats s = me.archive().stats();
-    fmt::print(stderr,
-               "ite map: done: {} evaluations, {} elites ({:.1f}% of {} cells), best {:.2f} m, "
-               "median {:.2f} m; map in {}\n",
-               me.num_evaluations(), s.num_elites, 100.0 * s.coverage,
-               me.archive().num_cells(), s.best_fitness, s.median_fitness, dir.string());
-  }
+  setup.genome_dim = hx::kNumParams;
+  setup.descriptor_dim = spec.grid.lower.size();
+  setup.info = info_of(config);
+  setup.checkpoint = std::move(checkpoint);
+  setup.config_toml = config.to_toml();
+  setup.banner = fmt::format("{} on {} ({}), {} threads", config.robot,
+                             sim::engine_version(physics), damage.to_string(), pool.num_threads());
+  setup.quiet = opt.quiet;
+  drive_map(std::move(setup), dist, evaluate_local, map_stop_flag());
 }
 
 void run_info(const std::string& path, bool json, const std::string& robot) {
@@ -509,19 +347,41 @@ void add_map_command(CLI::App& app, Distributed& dist) {
     if (!cmd->get_subcommands().empty()) {
       return;
     }
-    if (opt->robot == "arm" || (opt->robot.empty() && !opt->resume.empty()
-                                && is_arm_run_dir(opt->resume))) {
+    install_map_stop_handlers();
+    // a resumed run is the robot's its directory says
+    const std::string robot =
+        !opt->robot.empty() || opt->resume.empty() ? opt->robot : run_dir_robot(opt->resume);
+    if (robot == "arm") {
       if (!opt->descriptor.empty()) {
         throw ConfigError("--descriptor: the arm's descriptor is its end effector (x, y)");
       }
       run_arm_map(ArmMapOptions{.evals = opt->evals, .threads = opt->threads, .seed = opt->seed,
                                 .seed_given = opt->seed_given, .out = opt->out,
                                 .config = opt->config, .resume = opt->resume,
-                                .quiet = opt->quiet, .checkpoint_every = opt->checkpoint_every});
+                                .quiet = opt->quiet, .checkpoint_every = opt->checkpoint_every},
+                  dist);
       return;
     }
-    std::signal(SIGINT, &on_stop_signal);
-    std::signal(SIGTERM, &on_stop_signal);
+    if (is_mjcf_robot(robot)) {
+      if (!opt->descriptor.empty() || !opt->config.empty() || !opt->physics.empty()) {
+        throw ConfigError(fmt::format(
+            "--robot {}: an MJCF robot's map takes its settings from the robot config "
+            "(--descriptor, --config and --physics do not apply: duty factors, MuJoCo)",
+            robot));
+      }
+      run_mjcf_map(MjcfMapOptions{.robot = robot,
+                                  .robot_config = opt->robot_config,
+                                  .evals = opt->evals,
+                                  .threads = opt->threads,
+                                  .seed = opt->seed,
+                                  .seed_given = opt->seed_given,
+                                  .out = opt->out,
+                                  .resume = opt->resume,
+                                  .quiet = opt->quiet,
+                                  .checkpoint_every = opt->checkpoint_every},
+                   dist);
+      return;
+    }
     run_map(*opt, dist);
   });
 }

@@ -2,16 +2,19 @@
 #include "apps/ite/mjcf_commands.hpp"
 
 #include "apps/ite/commands.hpp"
+#include "apps/ite/map_run.hpp"
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <vector>
 
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
+#include <toml++/toml.h>
 
 #include "ite/core/error.hpp"
 #ifdef ITE_WITH_MUJOCO
@@ -35,19 +38,108 @@ namespace {
 
 namespace mj = ite::robots::mjcf;
 
-sim::mujoco::MjcfRobotConfig robot_config_of(const std::string& robot,
-                                             const std::string& robot_config) {
-  const std::filesystem::path model = mj::parse_robot_flag(robot);
-  std::filesystem::path config = robot_config;
-  if (config.empty()) {
-    config = model;
-    config.replace_extension(".toml");
+std::filesystem::path robot_config_path(const std::string& robot,
+                                        const std::string& robot_config) {
+  if (!robot_config.empty()) {
+    return robot_config;
   }
+  std::filesystem::path config = mj::parse_robot_flag(robot);
+  config.replace_extension(".toml");
+  return config;
+}
+
+sim::mujoco::MjcfRobotConfig load_robot_config_file(const std::string& robot,
+                                                    const std::filesystem::path& config) {
   if (!std::filesystem::exists(config)) {
     throw ConfigError(fmt::format("--robot {}: no robot config {} (give --robot-config FILE.toml)",
                                   robot, config.string()));
   }
-  return mj::load_robot_config(config, model);
+  return mj::load_robot_config(config, mj::parse_robot_flag(robot));
+}
+
+sim::mujoco::MjcfRobotConfig robot_config_of(const std::string& robot,
+                                             const std::string& robot_config) {
+  return load_robot_config_file(robot, robot_config_path(robot, robot_config));
+}
+
+/// FNV-1a (64 bits) of a file's bytes, as 16 hex digits: a resumed run checks that its robot
+/// files did not change
+std::string fingerprint(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw IoError("cannot read " + path.string());
+  }
+  std::uint64_t h = 14695981039346656037ULL;
+  char c = 0;
+  while (in.get(c)) {
+    h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ULL;
+  }
+  return fmt::format("{:016x}", h);
+}
+
+/// DIR/config.toml of an MJCF robot's map run: what `--resume` needs to rebuild the run
+struct MjcfMapRunConfig {
+  std::string robot;                   ///< "mjcf:FILE.xml" as given
+  std::filesystem::path robot_config;  ///< absolute
+  std::uint64_t evaluations{0};
+  std::uint64_t seed{1};
+  int checkpoint_every{10};
+  std::string model_fingerprint;
+  std::string config_fingerprint;
+
+  [[nodiscard]] std::string to_toml() const {
+    toml::table t;
+    t.insert("map", toml::table{{"robot", robot},
+                                {"robot_config", robot_config.string()},
+                                {"evaluations", static_cast<std::int64_t>(evaluations)},
+                                {"seed", static_cast<std::int64_t>(seed)},
+                                {"checkpoint_every", checkpoint_every}});
+    t.insert("fingerprints", toml::table{{"model", model_fingerprint},
+                                         {"robot_config", config_fingerprint}});
+    std::ostringstream out;
+    out << "# ite map run of a user's MJCF robot (docs/mujoco.md); resume with ite map --resume\n"
+        << t << "\n";
+    return out.str();
+  }
+};
+
+MjcfMapRunConfig load_mjcf_run_config(const std::filesystem::path& path) {
+  toml::table root;
+  try {
+    root = toml::parse_file(path.string());
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(fmt::format("{}:{}: {}", path.string(), e.source().begin.line,
+                                  std::string(e.description())));
+  }
+  MjcfMapRunConfig c;
+  const auto text = [&](const char* table, const char* key) {
+    const auto v = root[table][key].value<std::string>();
+    if (!v || v->empty()) {
+      throw ConfigError(
+          fmt::format("{}: {}.{} is missing or not a string", path.string(), table, key));
+    }
+    return *v;
+  };
+  const auto integer = [&](const char* key, std::int64_t least) {
+    const auto v = root["map"][key].value<std::int64_t>();
+    if (!v || *v < least) {
+      throw ConfigError(fmt::format("{}: map.{} is missing or not an integer >= {}",
+                                    path.string(), key, least));
+    }
+    return *v;
+  };
+  c.robot = text("map", "robot");
+  if (!is_mjcf_robot(c.robot)) {
+    throw ConfigError(fmt::format("{}: map.robot = '{}', expected mjcf:FILE.xml", path.string(),
+                                  c.robot));
+  }
+  c.robot_config = text("map", "robot_config");
+  c.evaluations = static_cast<std::uint64_t>(integer("evaluations", 0));
+  c.seed = static_cast<std::uint64_t>(integer("seed", 0));
+  c.checkpoint_every = static_cast<int>(integer("checkpoint_every", 1));
+  c.model_fingerprint = text("fingerprints", "model");
+  c.config_fingerprint = text("fingerprints", "robot_config");
+  return c;
 }
 
 std::vector<double> parse_genome(const std::string& text, int dim, const std::string& where) {
@@ -130,71 +222,104 @@ void run_mjcf_eval(const std::string& robot,
   }
 }
 
-void run_mjcf_map(const std::string& robot,
-                  const std::string& robot_config,
-                  std::uint64_t evals,
-                  std::uint64_t seed,
-                  const std::string& out,
-                  int threads,
-                  bool quiet) {
-  if (evals == 0) {
+void run_mjcf_map(const MjcfMapOptions& opt, Distributed& dist) {
+  const std::filesystem::path dir = opt.resume.empty() ? opt.out : opt.resume;
+  MjcfMapRunConfig run;
+  std::optional<io::MapFile> checkpoint;
+  if (!opt.resume.empty()) {
+    if (opt.seed_given || !opt.out.empty() || !opt.robot_config.empty()) {
+      throw ConfigError("ite map --resume DIR: the run's settings come from DIR/config.toml; "
+                        "only --evals and --threads may be given");
+    }
+    run = load_mjcf_run_config(dir / "config.toml");
+    if (!opt.robot.empty() && opt.robot != run.robot) {
+      throw ConfigError(fmt::format("--robot {}: the run in {} is a map of {}", opt.robot,
+                                    dir.string(), run.robot));
+    }
+    checkpoint = read_checkpoint(dir);
+  } else {
+    if (opt.out.empty()) {
+      throw ConfigError("ite map --robot mjcf:...: --out DIR is required (or --resume DIR)");
+    }
+    require_new_run_dir(dir);
+    run.robot = opt.robot;
+    run.robot_config = std::filesystem::absolute(robot_config_path(opt.robot, opt.robot_config));
+    run.seed = opt.seed_given ? opt.seed : 1;
+  }
+  const sim::mujoco::MjcfRobotConfig robot_config =
+      load_robot_config_file(run.robot, run.robot_config);
+  const std::string model_print = fingerprint(robot_config.model_path);
+  const std::string config_print = fingerprint(run.robot_config);
+  if (!opt.resume.empty()
+      && (model_print != run.model_fingerprint || config_print != run.config_fingerprint)) {
+    throw ConfigError(fmt::format(
+        "ite map --resume {}: {} changed since the run started (FNV-1a {} then, {} now); a map "
+        "is made on one robot: start a new run with --out",
+        dir.string(),
+        model_print != run.model_fingerprint ? robot_config.model_path.string()
+                                             : run.robot_config.string(),
+        model_print != run.model_fingerprint ? run.model_fingerprint : run.config_fingerprint,
+        model_print != run.model_fingerprint ? model_print : config_print));
+  }
+  run.model_fingerprint = model_print;
+  run.config_fingerprint = config_print;
+  if (opt.evals > 0) {
+    run.evaluations = opt.evals;
+  }
+  if (opt.checkpoint_every > 0) {
+    run.checkpoint_every = opt.checkpoint_every;
+  }
+  if (run.evaluations == 0) {
     throw ConfigError("ite map --robot mjcf:...: give the budget with --evals N");
   }
-  if (out.empty()) {
-    throw ConfigError("ite map --robot mjcf:...: --out DIR is required");
-  }
-  if (std::filesystem::exists(std::filesystem::path(out) / "map.toml")) {
-    throw ConfigError(fmt::format("--out {}: already holds a map; choose another directory", out));
-  }
-  const sim::mujoco::MjcfRobot model(robot_config_of(robot, robot_config));
+  const sim::mujoco::MjcfRobot model(robot_config);
   const int dim = model.config().genome_dim();
   const auto num_feet = static_cast<std::size_t>(model.config().num_feet());
-  qd::GridConfig grid;
-  grid.cells_per_dim.assign(num_feet, 5);
-  grid.lower.assign(num_feet, 0.0);
-  grid.upper.assign(num_feet, 1.0);
-  grid.binning = qd::BinningMode::kRound;
-  qd::MapElitesConfig me_config;
-  me_config.seed = seed;
+  WorkerPool<mj::MjcfEvaluator> pool(opt.threads,
+                                     [&] { return std::make_unique<mj::MjcfEvaluator>(model); });
+  MapRunSetup setup;
+  setup.dir = dir;
+  setup.budget = run.evaluations;
+  setup.checkpoint_every = run.checkpoint_every;
+  setup.map_elites.seed = run.seed;
   qd::SampledEmitterConfig emitter;
   emitter.genome_dim = static_cast<std::size_t>(dim);
-  qd::MapElites me(me_config, qd::Grid(grid), std::make_unique<qd::SampledEmitter>(emitter));
-  WorkerPool<mj::MjcfEvaluator> pool(threads,
-                                     [&] { return std::make_unique<mj::MjcfEvaluator>(model); });
-  std::vector<qd::Evaluation> evaluations;
-  while (me.num_evaluations() < evals) {
-    const qd::Batch batch = me.ask(evals - me.num_evaluations());
-    evaluations.assign(batch.size(), qd::Evaluation{});
-    pool.run(batch.size(), [&](mj::MjcfEvaluator& e, std::size_t k) {
-      evaluations[k] = e.evaluate(batch.genomes[k]);
-    });
-    (void)me.tell(batch, evaluations);
-    if (!quiet) {
-      const auto& g = me.history().back();
-      fmt::print(stderr, "ite map {}: {} evaluations, {} cells, best {:.3f} m\n", robot,
-                 me.num_evaluations(), g.archive.num_elites, g.archive.best_fitness);
-    }
-  }
-  io::MapInfo info;
-  info.robot = robot;
-  info.descriptor = "duty";
-  info.emitter = "sampled";
-  info.physics = "mujoco";
-  info.engine = sim::engine_version(sim::Physics::kMujoco);
-  info.code_version = fmt::format("ite {} ({})", ite::version(), ite::git_revision());
-  info.seed = seed;
-  info.num_evaluations = me.num_evaluations();
-  info.num_generations = me.num_generations();
-  info.evaluation = {{"duration_s", fmt::format("{}", model.config().duration_s)},
-                     {"control_dt_s", fmt::format("{}", model.config().control_dt_s)},
-                     {"robot_config", model.config().source}};
-  io::MapFile map = io::map_from_archive(me.archive(), info);
-  map.genome_dim = static_cast<std::size_t>(dim);
-  std::filesystem::create_directories(out);
-  io::write_map(out, map);
-  if (!quiet) {
-    fmt::print(stderr, "ite map {}: wrote {}\n", robot, out);
-  }
+  setup.emitter = std::make_unique<qd::SampledEmitter>(emitter);
+  setup.make_cells = [num_feet] {
+    qd::GridConfig grid;
+    grid.cells_per_dim.assign(num_feet, 5);
+    grid.lower.assign(num_feet, 0.0);
+    grid.upper.assign(num_feet, 1.0);
+    grid.binning = qd::BinningMode::kRound;
+    return qd::CellSpace(qd::Grid(grid));
+  };
+  setup.genome_dim = static_cast<std::size_t>(dim);
+  setup.descriptor_dim = num_feet;
+  setup.info.robot = run.robot;
+  setup.info.descriptor = "duty";
+  setup.info.emitter = "sampled";
+  setup.info.physics = "mujoco";
+  setup.info.engine = sim::engine_version(sim::Physics::kMujoco);
+  setup.info.code_version = fmt::format("ite {} ({})", ite::version(), ite::git_revision());
+  setup.info.seed = run.seed;
+  setup.info.evaluation = {{"duration_s", fmt::format("{}", model.config().duration_s)},
+                           {"control_dt_s", fmt::format("{}", model.config().control_dt_s)},
+                           {"robot_config", model.config().source}};
+  setup.checkpoint = std::move(checkpoint);
+  setup.config_toml = run.to_toml();
+  setup.banner = fmt::format("{} on {} ({} signal groups, {} feet), {} threads", run.robot,
+                             sim::engine_version(sim::Physics::kMujoco),
+                             model.config().signals.size(), num_feet, pool.num_threads());
+  setup.quiet = opt.quiet;
+  const auto evaluate = [&](const std::vector<std::vector<double>>& genomes,
+                            std::span<const std::size_t> indices,
+                            std::vector<qd::Evaluation>& out) {
+    pool.run(
+        indices.size(),
+        [&](mj::MjcfEvaluator& e, std::size_t k) { out[k] = e.evaluate(genomes[indices[k]]); },
+        &map_stop_flag());
+  };
+  drive_map(std::move(setup), dist, evaluate, map_stop_flag());
 }
 
 void run_mjcf_adapt(const std::string& robot,
@@ -291,14 +416,8 @@ void run_mjcf_eval(const std::string& robot,
   throw ConfigError("--robot " + robot + ": this ite was built without MuJoCo");
 }
 
-void run_mjcf_map(const std::string& robot,
-                  const std::string&,
-                  std::uint64_t,
-                  std::uint64_t,
-                  const std::string&,
-                  int,
-                  bool) {
-  throw ConfigError("--robot " + robot + ": this ite was built without MuJoCo");
+void run_mjcf_map(const MjcfMapOptions& opt, Distributed&) {
+  throw ConfigError("--robot " + opt.robot + ": this ite was built without MuJoCo");
 }
 
 #endif

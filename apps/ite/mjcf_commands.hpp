@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "apps/ite/distributed.hpp"
+
 namespace ite::app {
 
 /// Whether a `--robot` value names a user's MJCF robot ("mjcf:FILE.xml").
@@ -19,16 +21,25 @@ void run_mjcf_eval(const std::string& robot,
                    int threads,
                    bool json);
 
-/// `ite map --robot mjcf:FILE.xml [--robot-config FILE.toml] --evals N --out DIR [--seed S]`:
-/// MAP-Elites with the paper's settings on a grid of 5 duty-factor bins per foot; writes a map
-/// directory (docs/map_format.md; robot = "mjcf:FILE.xml", physics = "mujoco").
-void run_mjcf_map(const std::string& robot,
-                  const std::string& robot_config,
-                  std::uint64_t evals,
-                  std::uint64_t seed,
-                  const std::string& out,
-                  int threads,
-                  bool quiet);
+struct MjcfMapOptions {
+  std::string robot;         ///< "mjcf:FILE.xml"; on --resume, checked against the run's
+  std::string robot_config;  ///< default FILE.toml beside the MJCF
+  std::uint64_t evals{0};
+  int threads{0};
+  std::uint64_t seed{0};
+  bool seed_given{false};
+  std::string out;
+  std::string resume;
+  bool quiet{false};
+  int checkpoint_every{0};
+};
+
+/// `ite map --robot mjcf:FILE.xml [--robot-config FILE.toml] --evals N --out DIR [--seed S]`
+/// (or `--resume DIR`): MAP-Elites with the paper's settings on a grid of 5 duty-factor bins per
+/// foot, with the hexapod's checkpoints, progress, stats.csv and MPI (apps/ite/map_run.hpp);
+/// writes a map directory (docs/map_format.md; robot = "mjcf:FILE.xml", physics = "mujoco").
+/// A resumed run refuses an MJCF or robot config that changed since it started.
+void run_mjcf_map(const MjcfMapOptions& options, Distributed& dist);
 
 /// `ite adapt --robot mjcf:FILE.xml [--robot-config F] --map DIR [--damage missing:BODY ...]`:
 /// M-BOA (paper settings) on the map, each trial one run of the damaged robot (no noise).

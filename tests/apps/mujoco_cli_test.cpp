@@ -1,5 +1,6 @@
 // End-to-end tests of the MuJoCo backend's command line: `--physics`, `ite model export`, the
 // map's physics field and the reality-gap warning of `ite adapt`.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -136,3 +137,48 @@ TEST(MujocoCliTest, OwnRobotFromMjcfEvaluatesMapsAndAdapts) {
 }
 
 }  // namespace
+
+TEST(MujocoCliTest, OwnRobotMapResumesToTheUninterruptedMapAndRefusesChangedRobotFiles) {
+  // the robot's files in a folder of their own, so that the test can change one
+  const auto robot_dir = temp_path("own_robot");
+  std::filesystem::remove_all(robot_dir);
+  std::filesystem::create_directories(robot_dir);
+  const std::filesystem::path examples = std::string(ITE_TEST_DATA_DIR) + "/../../examples";
+  std::filesystem::copy_file(examples / "quadruped.xml", robot_dir / "quadruped.xml");
+  std::filesystem::copy_file(examples / "quadruped.toml", robot_dir / "quadruped.toml");
+  const std::string robot = "--robot mjcf:" + (robot_dir / "quadruped.xml").string();
+  const auto whole = robot_dir / "whole";
+  const auto part = robot_dir / "part";
+  // 300 evaluations: the 200 random ones and 100 offspring, one checkpoint per generation
+  const auto a = run_cli("map " + robot + " --evals 300 --seed 5 --threads 2 --quiet "
+                         "--checkpoint-every 1 --out " + whole.string());
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  const auto b = run_cli("map " + robot + " --evals 200 --seed 5 --threads 1 --quiet "
+                         "--checkpoint-every 1 --out " + part.string());
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  const auto again = run_cli("map " + robot + " --evals 300 --out " + part.string());
+  EXPECT_EQ(again.exit_code, 2);
+  EXPECT_THAT(again.err, HasSubstr("already holds a map; continue it with --resume"));
+  const auto seed = run_cli("map --resume " + part.string() + " --evals 300 --seed 6");
+  EXPECT_EQ(seed.exit_code, 2);
+  EXPECT_THAT(seed.err, HasSubstr("only --evals and --threads may be given"));
+  // resumed without --robot: the run directory says which robot it is
+  const auto c = run_cli("map --resume " + part.string() + " --evals 300 --threads 2");
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  EXPECT_THAT(c.err, HasSubstr("resumed at 200"));
+  const auto csv_whole = run_cli("map export --format csv " + whole.string());
+  const auto csv_part = run_cli("map export --format csv " + part.string());
+  ASSERT_EQ(csv_whole.exit_code, 0) << csv_whole.err;
+  EXPECT_GT(std::count(csv_whole.out.begin(), csv_whole.out.end(), '\n'), 50);
+  EXPECT_EQ(csv_whole.out, csv_part.out) << "interrupted at 200 and resumed = uninterrupted";
+  const std::string stats = read(part / "stats.csv");
+  EXPECT_EQ(std::count(stats.begin(), stats.end(), '\n'), 3) << stats;  // header + 2 generations
+  EXPECT_THAT(read(part / "map.toml"), HasSubstr("evaluations = 300"));
+
+  // a changed robot config: the checkpoint belongs to another robot
+  std::ofstream(robot_dir / "quadruped.toml", std::ios::app) << "# edited\n";
+  const auto changed = run_cli("map --resume " + part.string() + " --evals 400");
+  EXPECT_EQ(changed.exit_code, 2);
+  EXPECT_THAT(changed.err, HasSubstr("quadruped.toml changed since the run started"));
+  std::filesystem::remove_all(robot_dir);
+}

@@ -1,0 +1,61 @@
+#pragma once
+
+// The robot-independent part of `ite map`: MAP-Elites over a cell space with periodic and
+// on-signal checkpoints, `--resume`, per-generation stats, a live progress line and MPI
+// evaluation. Each robot (hexapod, arm, MJCF robots) supplies its cells, emitter, map header
+// and an evaluation callback.
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "apps/ite/distributed.hpp"
+#include "ite/io/map_io.hpp"
+#include "ite/qd/map_elites.hpp"
+
+namespace ite::app {
+
+struct MapRunSetup {
+  std::filesystem::path dir;         ///< the run directory
+  std::uint64_t budget{0};           ///< total evaluations
+  int checkpoint_every{10};          ///< generations between checkpoints
+  qd::MapElitesConfig map_elites{};  ///< seed included
+  std::unique_ptr<qd::Emitter> emitter;
+  /// the cells of a new run (called on rank 0 only; a resumed run takes the checkpoint's)
+  std::function<qd::CellSpace()> make_cells;
+  std::size_t genome_dim{0};
+  std::size_t descriptor_dim{0};
+  io::MapInfo info;                     ///< the header; the counters are filled in
+  std::optional<io::MapFile> checkpoint;  ///< resume from it (`--resume`)
+  std::string config_toml;              ///< written to DIR/config.toml by a new run
+  std::string banner;                   ///< what runs, e.g. "hexapod on ODE 0.16 (intact), 2 threads"
+  std::string fitness_unit{"m"};
+  int fitness_decimals{2};  ///< of best and mean in the progress line
+  bool quiet{false};
+};
+
+/// Runs MAP-Elites until `setup.budget` evaluations: rank 0 owns the archive, the other ranks
+/// serve evaluations. Writes DIR/config.toml (new runs), the map and stats.csv every
+/// `checkpoint_every` generations and at the end, all atomically.
+/// @throws Interrupted after writing a checkpoint when `stop` was set (SIGINT/SIGTERM)
+void drive_map(MapRunSetup setup, Distributed& dist, const Distributed::LocalEvaluate& evaluate,
+               const std::atomic<bool>& stop);
+
+/// Set by SIGINT/SIGTERM once `install_map_stop_handlers()` ran.
+std::atomic<bool>& map_stop_flag();
+void install_map_stop_handlers();
+
+/// The `[map] robot` of DIR/config.toml, or "" when there is none (not a run directory).
+[[nodiscard]] std::string run_dir_robot(const std::filesystem::path& dir);
+
+/// Reads the checkpoint of the run in `dir`.
+/// @throws ite::IoError when there is no map or it holds no checkpoint state
+[[nodiscard]] io::MapFile read_checkpoint(const std::filesystem::path& dir);
+
+/// @throws ite::ConfigError when `dir` already holds a map
+void require_new_run_dir(const std::filesystem::path& dir);
+
+}  // namespace ite::app
