@@ -242,10 +242,11 @@ void run_eval(const EvalOptions& opt) {
       fmt::print("{}\n", to_json(inputs[i].line, results[i]).dump());
     }
   } else {
-    fmt::print("hexapod on {} ({} simulator), damage: {}, slope {} deg\n",
+    fmt::print("hexapod on {}, {}, damage: {}, slope {} deg\n",
                sim::engine_version(physics.physics),
-               config.variant == hx::EvalConfig::Variant::kMapCreation ? "2015 map-creation"
-                                                                       : "2015 adaptation",
+               config.variant == hx::EvalConfig::Variant::kMapCreation
+                   ? "map-creation trial (the 2015 death rules)"
+                   : "adaptation trial (2015: a fall scores 0 m)",
                damage.to_string(), opt.slope_deg);
     fmt::print("{:>6}  {:<8} {:>10}  {:<29}  {:<11}  {}\n", "line", "status", "distance",
                "duty factors (legs 0..5)", "cell", "reason");

@@ -635,8 +635,15 @@ void run_experiment(const std::string& name, const HexapodExperimentOptions& opt
       map_paths.push_back(md.string());
     }
   }
-  for (const io::MapFile& m : maps) {
-    repertoires.push_back(adapt::Repertoire::from_elites(m.elites));
+  for (std::size_t i = 0; i < maps.size(); ++i) {
+    repertoires.push_back(adapt::Repertoire::from_elites(maps[i].elites));
+    if (maps[i].info.physics != sim::physics_name(physics.physics) && dist.is_root()
+        && !opt.quiet) {
+      fmt::print(stderr,
+                 "warning: reality gap: the map {} was made with {} physics, the damaged robot "
+                 "is simulated with {} (docs/mujoco.md)\n",
+                 map_paths[i], maps[i].info.physics, sim::physics_name(physics.physics));
+    }
   }
 
   // the settings of the run: a restart must use the same ones

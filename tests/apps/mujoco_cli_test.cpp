@@ -108,7 +108,10 @@ TEST(MujocoCliTest, OwnRobotFromMjcfEvaluatesMapsAndAdapts) {
                             + "/../../examples/quadruped.xml";
   std::string params;
   for (int i = 0; i < 24; ++i) {
-    params += (i > 0 ? " " : "") + std::string(i % 3 == 0 ? "0" : "0.5");
+    if (i > 0) {
+      params += ' ';
+    }
+    params += i % 3 == 0 ? "0" : "0.5";
   }
   const auto still = run_cli("eval " + robot + " --json --params \"" + params + "\"");
   ASSERT_EQ(still.exit_code, 0) << still.err;
@@ -181,4 +184,21 @@ TEST(MujocoCliTest, OwnRobotMapResumesToTheUninterruptedMapAndRefusesChangedRobo
   EXPECT_EQ(changed.exit_code, 2);
   EXPECT_THAT(changed.err, HasSubstr("quadruped.toml changed since the run started"));
   std::filesystem::remove_all(robot_dir);
+}
+
+TEST(MujocoCliTest, ExperimentOnAnotherEngineThanTheMapsWarnsAboutTheGap) {
+  const auto dir = temp_path("experiment_gap");
+  std::filesystem::remove_all(dir);
+  const std::string common =
+      "experiment damage --replicates 1 --only leg1 --trials 1 --threads 1 --out ";
+  const auto mujoco = run_cli(common + dir.string() + "_mujoco --physics mujoco");
+  ASSERT_EQ(mujoco.exit_code, 0) << mujoco.err;
+  EXPECT_THAT(mujoco.err, HasSubstr("warning: reality gap: the map"));
+  EXPECT_THAT(mujoco.err, HasSubstr("made with ode physics, the damaged robot is simulated with "
+                                    "mujoco"));
+  const auto ode = run_cli(common + dir.string() + "_ode");
+  ASSERT_EQ(ode.exit_code, 0) << ode.err;
+  EXPECT_THAT(ode.err, testing::Not(HasSubstr("reality gap")));
+  std::filesystem::remove_all(dir.string() + "_mujoco");
+  std::filesystem::remove_all(dir.string() + "_ode");
 }
