@@ -272,15 +272,7 @@ void run_arm_map(const ArmMapOptions& opt, Distributed& dist) {
   setup.fitness_unit = "rad^2";
   setup.fitness_decimals = 4;
   setup.quiet = opt.quiet;
-  const auto evaluate = [&](const std::vector<std::vector<double>>& genomes,
-                            std::span<const std::size_t> indices,
-                            std::vector<qd::Evaluation>& out) {
-    pool.run(
-        indices.size(),
-        [&](arm::ArmEvaluator& e, std::size_t k) { out[k] = e.evaluate(genomes[indices[k]]); },
-        &map_stop_flag());
-  };
-  drive_map(std::move(setup), dist, evaluate, map_stop_flag());
+  drive_map(std::move(setup), dist, pool_evaluate(pool), map_stop_flag());
 }
 
 void run_arm_eval(const ArmEvalOptions& opt) {

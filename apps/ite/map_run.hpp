@@ -13,6 +13,7 @@
 #include <string>
 
 #include "apps/ite/distributed.hpp"
+#include "ite/core/parallel.hpp"
 #include "ite/io/map_io.hpp"
 #include "ite/qd/map_elites.hpp"
 
@@ -46,6 +47,21 @@ void drive_map(MapRunSetup setup, Distributed& dist, const Distributed::LocalEva
 
 /// Set by SIGINT/SIGTERM once `install_map_stop_handlers()` ran.
 std::atomic<bool>& map_stop_flag();
+
+/// The evaluation callback of `drive_map` for a pool of evaluators with
+/// `qd::Evaluation evaluate(const std::vector<double>&)` (it stops on the map's stop flag).
+template <typename Evaluator>
+Distributed::LocalEvaluate pool_evaluate(WorkerPool<Evaluator>& pool) {
+  return [&pool](const std::vector<std::vector<double>>& genomes,
+                 std::span<const std::size_t> indices, std::vector<qd::Evaluation>& out) {
+    pool.run(
+        indices.size(),
+        [&](Evaluator& e, std::size_t k) { out[k] = e.evaluate(genomes[indices[k]]); },
+        &map_stop_flag());
+  };
+}
+
+/// Installs the SIGINT/SIGTERM handlers that set `map_stop_flag()`.
 void install_map_stop_handlers();
 
 /// The `[map] robot` of DIR/config.toml, or "" when there is none (not a run directory).

@@ -311,15 +311,7 @@ void run_mjcf_map(const MjcfMapOptions& opt, Distributed& dist) {
                              sim::engine_version(sim::Physics::kMujoco),
                              model.config().signals.size(), num_feet, pool.num_threads());
   setup.quiet = opt.quiet;
-  const auto evaluate = [&](const std::vector<std::vector<double>>& genomes,
-                            std::span<const std::size_t> indices,
-                            std::vector<qd::Evaluation>& out) {
-    pool.run(
-        indices.size(),
-        [&](mj::MjcfEvaluator& e, std::size_t k) { out[k] = e.evaluate(genomes[indices[k]]); },
-        &map_stop_flag());
-  };
-  drive_map(std::move(setup), dist, evaluate, map_stop_flag());
+  drive_map(std::move(setup), dist, pool_evaluate(pool), map_stop_flag());
 }
 
 void run_mjcf_adapt(const std::string& robot,
