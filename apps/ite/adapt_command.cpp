@@ -171,7 +171,31 @@ void run_external(const AdaptOptions& opt, const adapt::Repertoire& repertoire, 
 
 void run_adapt(const AdaptOptions& opt) {
   if (is_mjcf_robot(opt.robot)) {
-    run_mjcf_adapt(opt.robot, opt.robot_config, opt.map, opt.damages, opt.trials, opt.quiet);
+    std::string unsupported;
+    int num_unsupported = 0;
+    const auto refuse = [&](bool given, const char* flag) {
+      if (given) {
+        unsupported += fmt::format("{}{}", unsupported.empty() ? "" : ", ", flag);
+        ++num_unsupported;
+      }
+    };
+    refuse(opt.external, "--external");
+    refuse(opt.method != "ite", "--method");
+    refuse(!opt.trace.empty(), "--trace");
+    refuse(opt.json, "--json");
+    refuse(!opt.resume.empty(), "--resume");
+    refuse(!opt.target.empty(), "--target");
+    refuse(!opt.damage_set.empty(), "--damage-set");
+    refuse(!opt.physics.empty() && opt.physics != "mujoco", "--physics");
+    refuse(opt.noise != "paper", "--noise");
+    if (!unsupported.empty()) {
+      throw ConfigError(fmt::format(
+          "--robot {}: {} {} not apply to an MJCF robot yet (it adapts with M-BOA's "
+          "paper settings on MuJoCo, without observation noise)",
+          opt.robot, unsupported, num_unsupported == 1 ? "does" : "do"));
+    }
+    run_mjcf_adapt(opt.robot, opt.robot_config, opt.map, opt.damages, opt.slope_deg, opt.trials,
+                   opt.quiet);
     return;
   }
   if (opt.noise != "paper" && opt.noise != "none") {

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <numbers>
 #include <optional>
 #include <sstream>
 #include <vector>
@@ -142,6 +143,47 @@ MjcfMapRunConfig load_mjcf_run_config(const std::filesystem::path& path) {
   return c;
 }
 
+/// `--damage` values of an MJCF robot (repeatable or comma-separated) and `--slope`
+void apply_damages(sim::mujoco::MjcfRobotConfig& config, const std::vector<std::string>& damages,
+                   double slope_deg) {
+  for (const std::string& d : damages) {
+    std::size_t start = 0;
+    while (start <= d.size()) {
+      const std::size_t comma = std::min(d.find(',', start), d.size());
+      const std::string one = d.substr(start, comma - start);
+      if (one.rfind("missing:", 0) == 0 && one.size() > 8) {
+        config.missing_bodies.push_back(one.substr(8));
+      } else if (one.rfind("unpowered:", 0) == 0 && one.size() > 10) {
+        config.unpowered_actuators.push_back(one.substr(10));
+      } else {
+        throw ConfigError(
+            fmt::format("--damage '{}': expected missing:BODY (the body and everything below it "
+                        "removed) or unpowered:ACTUATOR (it exerts nothing) for an MJCF robot",
+                        one));
+      }
+      start = comma + 1;
+    }
+  }
+  config.slope_rad = slope_flag_rad(slope_deg);
+}
+
+std::string damage_description(const sim::mujoco::MjcfRobotConfig& config) {
+  std::string text;
+  for (const std::string& b : config.missing_bodies) {
+    text += fmt::format("{}missing {}", text.empty() ? "" : ", ", b);
+  }
+  for (const std::string& a : config.unpowered_actuators) {
+    text += fmt::format("{}unpowered {}", text.empty() ? "" : ", ", a);
+  }
+  if (text.empty()) {
+    text = "intact";
+  }
+  if (config.slope_rad != 0.0) {
+    text += fmt::format(", slope {:g} deg", config.slope_rad * 180.0 / std::numbers::pi);
+  }
+  return text;
+}
+
 std::vector<double> parse_genome(const std::string& text, int dim, const std::string& where) {
   const std::vector<double> g = parse_number_list(
       text, where, /*commas=*/false,
@@ -163,9 +205,13 @@ void run_mjcf_eval(const std::string& robot,
                    const std::string& robot_config,
                    const std::string& params,
                    const std::string& params_file,
+                   const std::vector<std::string>& damages,
+                   double slope_deg,
                    int threads,
                    bool json) {
-  const sim::mujoco::MjcfRobot model(robot_config_of(robot, robot_config));
+  sim::mujoco::MjcfRobotConfig config = robot_config_of(robot, robot_config);
+  apply_damages(config, damages, slope_deg);
+  const sim::mujoco::MjcfRobot model(config);
   const int dim = model.config().genome_dim();
   std::vector<std::vector<double>> genomes;
   std::vector<int> lines;
@@ -196,9 +242,9 @@ void run_mjcf_eval(const std::string& robot,
       [&] { return std::make_unique<mj::MjcfEvaluator>(model); },
       [&](mj::MjcfEvaluator& e, std::size_t i) { results[i] = e.run(genomes[i]); });
   if (!json) {
-    fmt::print("{} on {}: {} signal groups, {} feet\n", robot,
-               sim::engine_version(sim::Physics::kMujoco), model.config().signals.size(),
-               model.config().num_feet());
+    fmt::print("{} on {} ({}): {} signal groups, {} feet\n", robot,
+               sim::engine_version(sim::Physics::kMujoco), damage_description(config),
+               model.config().signals.size(), model.config().num_feet());
   }
   for (std::size_t i = 0; i < results.size(); ++i) {
     const auto& r = results[i];
@@ -318,27 +364,14 @@ void run_mjcf_adapt(const std::string& robot,
                     const std::string& robot_config,
                     const std::string& map_path,
                     const std::vector<std::string>& damages,
+                    double slope_deg,
                     int trials,
                     bool quiet) {
   if (map_path.empty()) {
     throw ConfigError("ite adapt --robot mjcf:...: --map DIR (a map of this robot) is required");
   }
   sim::mujoco::MjcfRobotConfig config = robot_config_of(robot, robot_config);
-  for (const std::string& d : damages) {
-    std::size_t start = 0;
-    while (start <= d.size()) {
-      const std::size_t comma = std::min(d.find(',', start), d.size());
-      const std::string one = d.substr(start, comma - start);
-      if (one.rfind("missing:", 0) != 0 || one.size() == 8) {
-        throw ConfigError(
-            fmt::format("--damage '{}': expected missing:BODY for an MJCF robot "
-                        "(the body and everything below it are removed)",
-                        one));
-      }
-      config.missing_bodies.push_back(one.substr(8));
-      start = comma + 1;
-    }
-  }
+  apply_damages(config, damages, slope_deg);
   const io::MapFile map = io::read_map(map_path);
   if (static_cast<int>(map.genome_dim) != config.genome_dim()) {
     throw ConfigError(
@@ -349,10 +382,7 @@ void run_mjcf_adapt(const std::string& robot,
   if (map.elites.empty()) {
     throw ConfigError(fmt::format("--map {}: the map has no entries", map_path));
   }
-  std::string damage_text;
-  for (const std::string& b : config.missing_bodies) {
-    damage_text += (damage_text.empty() ? "missing " : ", ") + b;
-  }
+  const std::string damage_text = damage_description(config);
   const sim::mujoco::MjcfRobot damaged(config);
   mj::MjcfEvaluator robot_sim(damaged);
   const adapt::Repertoire repertoire = adapt::Repertoire::from_elites(map.elites);
@@ -362,8 +392,8 @@ void run_mjcf_adapt(const std::string& robot,
   }
   adapt::Mboa adapter(repertoire, mboa);
   if (!quiet) {
-    fmt::print("ite adapt: M-BOA on {} ({}), map {} ({} entries)\n", robot,
-               damage_text.empty() ? "intact" : damage_text, map_path, map.elites.size());
+    fmt::print("ite adapt: M-BOA on {} ({}), map {} ({} entries)\n", robot, damage_text,
+               map_path, map.elites.size());
     fmt::print("{:>5} {:>9} {:>9}  {}\n", "trial", "predicted", "measured", "duty factors");
   }
   while (!adapter.should_stop()) {
@@ -390,6 +420,7 @@ void run_mjcf_adapt(const std::string& robot,
                     const std::string&,
                     const std::string&,
                     const std::vector<std::string>&,
+                    double,
                     int,
                     bool) {
   throw ConfigError("--robot " + robot + ": this ite was built without MuJoCo");
@@ -403,6 +434,8 @@ void run_mjcf_eval(const std::string& robot,
                    const std::string&,
                    const std::string&,
                    const std::string&,
+                   const std::vector<std::string>&,
+                   double,
                    int,
                    bool) {
   throw ConfigError("--robot " + robot + ": this ite was built without MuJoCo");

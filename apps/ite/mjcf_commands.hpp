@@ -18,6 +18,8 @@ void run_mjcf_eval(const std::string& robot,
                    const std::string& robot_config,
                    const std::string& params,
                    const std::string& params_file,
+                   const std::vector<std::string>& damages,
+                   double slope_deg,
                    int threads,
                    bool json);
 
@@ -41,12 +43,14 @@ struct MjcfMapOptions {
 /// A resumed run refuses an MJCF or robot config that changed since it started.
 void run_mjcf_map(const MjcfMapOptions& options, Distributed& dist);
 
-/// `ite adapt --robot mjcf:FILE.xml [--robot-config F] --map DIR [--damage missing:BODY ...]`:
+/// `ite adapt --robot mjcf:FILE.xml [--robot-config F] --map DIR [--damage missing:BODY |
+/// unpowered:ACTUATOR ...] [--slope DEG]`:
 /// M-BOA (paper settings) on the map, each trial one run of the damaged robot (no noise).
 void run_mjcf_adapt(const std::string& robot,
                     const std::string& robot_config,
                     const std::string& map_path,
                     const std::vector<std::string>& damages,
+                    double slope_deg,
                     int trials,
                     bool quiet);
 

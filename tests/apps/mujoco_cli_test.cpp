@@ -202,3 +202,42 @@ TEST(MujocoCliTest, ExperimentOnAnotherEngineThanTheMapsWarnsAboutTheGap) {
   std::filesystem::remove_all(dir.string() + "_mujoco");
   std::filesystem::remove_all(dir.string() + "_ode");
 }
+
+TEST(MujocoCliTest, OwnRobotTakesDamagesAndSlopesAndRefusesHexapodOnlyFlags) {
+  const std::string robot = std::string("--robot mjcf:") + ITE_TEST_DATA_DIR
+                            + "/../../examples/quadruped.xml";
+  std::string params;
+  for (int i = 0; i < 24; ++i) {
+    if (i > 0) {
+      params += ' ';
+    }
+    params += i % 3 == 0 ? "0.9" : "0.5";
+  }
+  const auto flat = run_cli("eval " + robot + " --params \"" + params + "\" --json");
+  const auto damaged = run_cli("eval " + robot + " --params \"" + params
+                               + "\" --damage unpowered:fl_hip,missing:hr_thigh --slope 10");
+  ASSERT_EQ(damaged.exit_code, 0) << damaged.err;
+  EXPECT_THAT(damaged.out, HasSubstr("(missing hr_thigh, unpowered fl_hip, slope 10 deg)"));
+  const auto damaged_json = run_cli("eval " + robot + " --params \"" + params
+                                    + "\" --damage unpowered:fl_hip,missing:hr_thigh --slope 10 "
+                                      "--json");
+  ASSERT_EQ(flat.exit_code, 0) << flat.err;
+  ASSERT_EQ(damaged_json.exit_code, 0) << damaged_json.err;
+  const auto a = nlohmann::json::parse(flat.out);
+  const auto b = nlohmann::json::parse(damaged_json.out);
+  EXPECT_NE(a["fitness"].get<double>(), b["fitness"].get<double>());
+  EXPECT_EQ(b["descriptor"][3].get<double>(), 0.0) << "the removed hind-right foot";
+  const auto steep = run_cli("eval " + robot + " --params \"" + params + "\" --slope 30");
+  EXPECT_EQ(steep.exit_code, 2);
+  EXPECT_THAT(steep.err, HasSubstr("--slope 30: expected degrees in [-20, 20]"));
+  const auto bad = run_cli("eval " + robot + " --params \"" + params + "\" --damage shortened:1");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("expected missing:BODY"));
+  const auto reference = run_cli("eval " + robot + " --reference --dt 0.01");
+  EXPECT_EQ(reference.exit_code, 2);
+  EXPECT_THAT(reference.err, HasSubstr("--reference, --dt do not apply to an MJCF robot"));
+  const auto method = run_cli("adapt " + robot + " --map " + ITE_TEST_DATA_DIR
+                              + "/../../data/maps/quadruped_duty --method random");
+  EXPECT_EQ(method.exit_code, 2);
+  EXPECT_THAT(method.err, HasSubstr("--method does not apply to an MJCF robot"));
+}

@@ -1,6 +1,7 @@
 // Users' own robots from MJCF: the robot config, its errors, and the example quadruped
 // (examples/quadruped.xml + .toml) under the paper's periodic controller.
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -11,6 +12,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
+#include <mujoco/mujoco.h>
 
 #include "ite/core/error.hpp"
 #include "ite/core/rng.hpp"
@@ -167,6 +169,93 @@ TEST(MjcfEvaluatorTest, MissingLegsFootNeverTouchesTheGround) {
   config.missing_bodies = {"tail"};
   EXPECT_THAT([&] { const MjcfRobot r(config); },
               ::testing::ThrowsMessage<ConfigError>(HasSubstr("unknown body 'tail'")));
+}
+
+TEST(MjcfEvaluatorTest, UnpoweredActuatorsExertNothing) {
+  auto config = quadruped_config();
+  const MjcfRobot intact(config);
+  config.unpowered_actuators = {"fl_knee"};
+  const MjcfRobot one(config);
+  const mjModel* mi = intact.model().get();
+  const mjModel* mo = one.model().get();
+  const int knee = mj_name2id(mo, mjOBJ_ACTUATOR, "fl_knee");
+  ASSERT_GE(knee, 0);
+  for (int a = 0; a < mo->nu; ++a) {
+    for (int k = 0; k < mjNGAIN; ++k) {
+      EXPECT_EQ(mo->actuator_gainprm[mjNGAIN * a + k],
+                a == knee ? 0.0 : mi->actuator_gainprm[mjNGAIN * a + k])
+          << "actuator " << a;
+    }
+    for (int k = 0; k < mjNBIAS; ++k) {
+      EXPECT_EQ(mo->actuator_biasprm[mjNBIAS * a + k],
+                a == knee ? 0.0 : mi->actuator_biasprm[mjNBIAS * a + k]);
+    }
+  }
+  // a gait that walks: without any actuator the robot goes nowhere
+  MjcfEvaluator e(intact);
+  Rng rng(7);
+  double best = -1e9;
+  std::vector<double> best_genome;
+  for (int i = 0; i < 60; ++i) {
+    std::vector<double> genome(24);
+    for (double& v : genome) {
+      v = static_cast<double>(rng.uniform_int(21)) / 20.0;
+    }
+    const auto ev = e.evaluate(genome);
+    if (ev.valid && ev.fitness > best) {
+      best = ev.fitness;
+      best_genome = genome;
+    }
+  }
+  ASSERT_GT(best, 0.2);
+  for (const auto& s : config.signals) {
+    for (const auto& a : s.actuators) {
+      config.unpowered_actuators.push_back(a);
+    }
+  }
+  const MjcfRobot limp(config);
+  MjcfEvaluator el(limp);
+  const auto t = el.run(best_genome);
+  ASSERT_TRUE(t.valid) << t.reason;
+  EXPECT_LT(std::abs(t.fitness_m), 0.05) << "intact the gait walks " << best << " m";
+  config.unpowered_actuators = {"fl_hipp"};
+  EXPECT_THAT([&] { const MjcfRobot r(config); },
+              ::testing::ThrowsMessage<ConfigError>(HasSubstr("unknown actuator 'fl_hipp'")));
+}
+
+TEST(MjcfEvaluatorTest, SlopeTiltsGravityBackAlongTheForwardAxis) {
+  auto config = quadruped_config();
+  const MjcfRobot flat(config);
+  const double* g0 = flat.model().get()->opt.gravity;
+  const double g = std::sqrt(g0[0] * g0[0] + g0[1] * g0[1] + g0[2] * g0[2]);
+  config.slope_rad = 0.2;  // uphill along +x
+  const MjcfRobot up(config);
+  const double* gu = up.model().get()->opt.gravity;
+  EXPECT_NEAR(gu[0], -g * std::sin(0.2), 1e-12);
+  EXPECT_NEAR(gu[1], 0.0, 1e-12);
+  EXPECT_NEAR(gu[2], -g * std::cos(0.2), 1e-12);
+  config.forward_axis = {0.0, 2.0, 0.0};  // not normalised: only its direction counts
+  config.slope_rad = -0.1;
+  const MjcfRobot down(config);
+  const double* gd = down.model().get()->opt.gravity;
+  EXPECT_NEAR(gd[0], 0.0, 1e-12);
+  EXPECT_NEAR(gd[1], g * std::sin(0.1), 1e-12) << "downhill: gravity pulls forward";
+  EXPECT_NEAR(gd[2], -g * std::cos(0.1), 1e-12);
+  // standing still (alpha = 0) on a steep slope the robot slides or tips back, not forward
+  config.forward_axis = {1.0, 0.0, 0.0};
+  config.slope_rad = 0.5;
+  const MjcfRobot steep(config);
+  MjcfEvaluator e(steep);
+  std::vector<double> still(24, 0.5);
+  for (std::size_t k = 0; k < 8; ++k) {
+    still[3 * k] = 0.0;
+  }
+  const auto t = e.run(still);
+  ASSERT_TRUE(t.valid) << t.reason;
+  EXPECT_LE(t.fitness_m, 0.0);
+  config.slope_rad = 1.0;
+  EXPECT_THAT([&] { const MjcfRobot r(config); },
+              ::testing::ThrowsMessage<ConfigError>(HasSubstr("expected within +-pi/4")));
 }
 
 }  // namespace

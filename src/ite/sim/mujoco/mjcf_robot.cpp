@@ -1,6 +1,8 @@
 #include "ite/sim/mujoco/mjcf_robot.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include <fmt/format.h>
 #include <mujoco/mujoco.h>
@@ -25,14 +27,17 @@ int require_id(const mjModel* m,
   return id;
 }
 
-/// a copy of the model without the named bodies' subtrees (massless, collision-free, unactuated)
-std::shared_ptr<const CompiledModel> remove_bodies(const CompiledModel& original,
-                                                   const MjcfRobotConfig& c) {
+/// a copy of the model with the config's damages (the named bodies' subtrees massless,
+/// collision-free and unactuated; the unpowered actuators without gain and bias) and its slope
+/// (gravity tilted towards -forward_axis)
+std::shared_ptr<const CompiledModel> damaged_copy(const CompiledModel& original,
+                                                  const MjcfRobotConfig& c) {
   mjModel* m = mj_copyModel(nullptr, original.get());
   if (m == nullptr) {
     throw SimError("MuJoCo could not copy the model of " + c.model_path.string());
   }
   std::vector<char> gone(static_cast<std::size_t>(m->nbody), 0);
+  std::vector<int> unpowered;
   try {
     for (const std::string& name : c.missing_bodies) {
       const int id = require_id(m, mjOBJ_BODY, name, "body", c);
@@ -41,6 +46,30 @@ std::shared_ptr<const CompiledModel> remove_bodies(const CompiledModel& original
             fmt::format("{}: missing body '{}' is the world or a root body", c.source, name));
       }
       gone[static_cast<std::size_t>(id)] = 1;
+    }
+    for (const std::string& name : c.unpowered_actuators) {
+      unpowered.push_back(require_id(m, mjOBJ_ACTUATOR, name, "actuator", c));
+    }
+    if (c.slope_rad != 0.0) {
+      const double g = std::sqrt(m->opt.gravity[0] * m->opt.gravity[0]
+                                 + m->opt.gravity[1] * m->opt.gravity[1]
+                                 + m->opt.gravity[2] * m->opt.gravity[2]);
+      if (!(g > 0.0) || std::abs(m->opt.gravity[2] + g) > 1e-9 * g) {
+        throw ConfigError(fmt::format(
+            "{}: a slope needs the MJCF's gravity along -z (it is {} {} {})", c.source,
+            m->opt.gravity[0], m->opt.gravity[1], m->opt.gravity[2]));
+      }
+      // uphill along f: in the slope's frame gravity pulls back along f by g sin(slope)
+      const double fx = c.forward_axis[0];
+      const double fy = c.forward_axis[1];
+      const double fn = std::hypot(fx, fy);
+      if (!(fn > 0.0)) {
+        throw ConfigError(fmt::format(
+            "{}: a slope needs a horizontal component in forward_axis", c.source));
+      }
+      m->opt.gravity[0] = -g * std::sin(c.slope_rad) * fx / fn;
+      m->opt.gravity[1] = -g * std::sin(c.slope_rad) * fy / fn;
+      m->opt.gravity[2] = -g * std::cos(c.slope_rad);
     }
   } catch (...) {
     mj_deleteModel(m);
@@ -67,8 +96,10 @@ std::shared_ptr<const CompiledModel> remove_bodies(const CompiledModel& original
     }
   }
   for (int a = 0; a < m->nu; ++a) {
-    if (m->actuator_trntype[a] == mjTRN_JOINT
-        && gone[static_cast<std::size_t>(m->jnt_bodyid[m->actuator_trnid[2 * a]])] != 0) {
+    const bool off = std::find(unpowered.begin(), unpowered.end(), a) != unpowered.end();
+    if (off
+        || (m->actuator_trntype[a] == mjTRN_JOINT
+            && gone[static_cast<std::size_t>(m->jnt_bodyid[m->actuator_trnid[2 * a]])] != 0)) {
       for (int k = 0; k < mjNGAIN; ++k) {
         m->actuator_gainprm[mjNGAIN * a + k] = 0.0;
       }
@@ -100,8 +131,12 @@ MjcfRobot::MjcfRobot(MjcfRobotConfig config) : config_(std::move(config)) {
                     c.source));
   }
   model_ = CompiledModel::from_file(c.model_path);
-  if (!c.missing_bodies.empty()) {
-    model_ = remove_bodies(*model_, c);
+  if (!(std::isfinite(c.slope_rad) && std::abs(c.slope_rad) <= std::numbers::pi / 4)) {
+    throw ConfigError(fmt::format("{}: slope {} rad, expected within +-pi/4", c.source,
+                                  c.slope_rad));
+  }
+  if (!c.missing_bodies.empty() || !c.unpowered_actuators.empty() || c.slope_rad != 0.0) {
+    model_ = damaged_copy(*model_, c);
   }
   const mjModel* m = model_->get();
   base_body_ = require_id(m, mjOBJ_BODY, c.base_body, "body", c);

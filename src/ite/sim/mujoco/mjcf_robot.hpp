@@ -42,6 +42,11 @@ struct MjcfRobotConfig {
   /// damage: these bodies and everything below them are removed (made massless ghosts that
   /// touch nothing; their actuators exert nothing; their feet give duty factor 0)
   std::vector<std::string> missing_bodies;
+  /// damage: these actuators exert nothing (their joints go limp)
+  std::vector<std::string> unpowered_actuators;
+  /// the ground's slope along `forward_axis` (positive: uphill), simulated by tilting gravity
+  /// (the MJCF's gravity must point along -z); in [-pi/4, pi/4]
+  double slope_rad{0.0};
 
   /// genome = (alpha, phi, tau) per signal group
   [[nodiscard]] int genome_dim() const { return 3 * static_cast<int>(signals.size()); }
