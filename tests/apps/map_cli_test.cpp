@@ -125,10 +125,23 @@ TEST(MapCliTest, SigintWritesACheckpointThatResumesToTheSameMap) {
     execl("/bin/sh", "sh", "-c", ("exec " + cmd).c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(700));
-  kill(pid, SIGINT);
+  // the run installs its signal handlers before it writes DIR/config.toml: wait for that file
+  // (a fixed delay raced with a slow start on a loaded machine: SIGINT then killed the process)
   int status = 0;
-  waitpid(pid, &status, 0);
+  bool exited = false;
+  for (int i = 0; i < 6000 && !std::filesystem::exists(dir / "config.toml"); ++i) {
+    if (waitpid(pid, &status, WNOHANG) == pid) {
+      exited = true;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(exited || std::filesystem::exists(dir / "config.toml")) << "the run did not start";
+  if (!exited) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // into the first batches
+    kill(pid, SIGINT);
+    waitpid(pid, &status, 0);
+  }
   ASSERT_TRUE(WIFEXITED(status));
   if (WEXITSTATUS(status) == 0) {
     GTEST_SUCCEED() << "the run finished before the signal";
