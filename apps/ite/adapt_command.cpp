@@ -44,7 +44,7 @@ struct AdaptOptions {
   std::vector<std::string> damages;
   double slope_deg{0.0};
   std::uint64_t seed{1};
-  std::string noise{"paper"};
+  std::string noise;  ///< empty: "paper" for the hexapod, "none" for MJCF robots
   std::string method{"ite"};
   int trials{0};
   bool json{false};
@@ -169,7 +169,12 @@ void run_external(const AdaptOptions& opt, const adapt::Repertoire& repertoire, 
   std::fflush(stdout);
 }
 
-void run_adapt(const AdaptOptions& opt) {
+void run_adapt(const AdaptOptions& options) {
+  AdaptOptions opt = options;
+  if (opt.noise.empty()) {
+    // the 2015 experiments' noise belongs to the paper's hexapod (its 2.5 m clamp included)
+    opt.noise = is_mjcf_robot(opt.robot) ? "none" : "paper";
+  }
   if (is_mjcf_robot(opt.robot)) {
     std::string unsupported;
     int num_unsupported = 0;
@@ -187,15 +192,21 @@ void run_adapt(const AdaptOptions& opt) {
     refuse(!opt.target.empty(), "--target");
     refuse(!opt.damage_set.empty(), "--damage-set");
     refuse(!opt.physics.empty() && opt.physics != "mujoco", "--physics");
-    refuse(opt.noise != "paper", "--noise");
     if (!unsupported.empty()) {
       throw ConfigError(fmt::format(
           "--robot {}: {} {} not apply to an MJCF robot yet (it adapts with M-BOA's "
-          "paper settings on MuJoCo, without observation noise)",
+          "paper settings on MuJoCo)",
           opt.robot, unsupported, num_unsupported == 1 ? "does" : "do"));
     }
-    run_mjcf_adapt(opt.robot, opt.robot_config, opt.map, opt.damages, opt.slope_deg, opt.trials,
-                   opt.quiet);
+    run_mjcf_adapt(MjcfAdaptOptions{.robot = opt.robot,
+                                    .robot_config = opt.robot_config,
+                                    .map = opt.map,
+                                    .damages = opt.damages,
+                                    .slope_deg = opt.slope_deg,
+                                    .trials = opt.trials,
+                                    .noise = opt.noise,
+                                    .seed = opt.seed,
+                                    .quiet = opt.quiet});
     return;
   }
   if (opt.noise != "paper" && opt.noise != "none") {
@@ -389,7 +400,8 @@ void add_adapt_command(CLI::App& app) {
                   "engine than the map's is a reality gap, reported as a warning)");
   cmd->add_option("--seed", opt->seed, "seed of the noise and of the random baselines");
   cmd->add_option("--noise", opt->noise,
-                  "paper (each observation x N(0.95, 0.1^2), outside [0, 2.5] m -> 0) or none");
+                  "paper (each observation x N(0.95, 0.1^2), outside [0, 2.5] m -> 0; the "
+                  "hexapod's default) or none (the default for MJCF robots)");
   cmd->add_option("--method", opt->method,
                   "ite (M-BOA, default) | random | bo-noprior | bo-params | policy-gradient");
   cmd->add_option("--trials", opt->trials,
@@ -404,8 +416,10 @@ void add_adapt_command(CLI::App& app) {
   cmd->add_flag("--quiet", opt->quiet, "no per-trial lines on stderr");
   cmd->callback([opt] {
     if (opt->robot == "arm") {
-      if (opt->slope_deg != 0.0 || opt->external || !opt->resume.empty()) {
-        throw ConfigError("--robot arm: --slope, --external and --resume are the hexapod's");
+      if (opt->slope_deg != 0.0 || opt->external || !opt->resume.empty()
+          || !opt->noise.empty()) {
+        throw ConfigError(
+            "--robot arm: --slope, --external, --resume and --noise are the hexapod's");
       }
       run_arm_adapt(ArmAdaptOptions{.map = opt->map, .damages = opt->damages,
                                     .damage_set = opt->damage_set, .target = opt->target,

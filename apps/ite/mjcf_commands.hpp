@@ -43,15 +43,21 @@ struct MjcfMapOptions {
 /// A resumed run refuses an MJCF or robot config that changed since it started.
 void run_mjcf_map(const MjcfMapOptions& options, Distributed& dist);
 
+struct MjcfAdaptOptions {
+  std::string robot;
+  std::string robot_config;
+  std::string map;
+  std::vector<std::string> damages;  ///< missing:BODY | unpowered:ACTUATOR
+  double slope_deg{0.0};
+  int trials{0};           ///< 0: M-BOA's default budget
+  std::string noise{"paper"};  ///< "paper": observations x N(0.95, 0.1^2), as the hexapod's
+  std::uint64_t seed{1};   ///< of the noise
+  bool quiet{false};
+};
+
 /// `ite adapt --robot mjcf:FILE.xml [--robot-config F] --map DIR [--damage missing:BODY |
-/// unpowered:ACTUATOR ...] [--slope DEG]`:
-/// M-BOA (paper settings) on the map, each trial one run of the damaged robot (no noise).
-void run_mjcf_adapt(const std::string& robot,
-                    const std::string& robot_config,
-                    const std::string& map_path,
-                    const std::vector<std::string>& damages,
-                    double slope_deg,
-                    int trials,
-                    bool quiet);
+/// unpowered:ACTUATOR ...] [--slope DEG] [--noise paper|none] [--seed S]`: M-BOA (paper
+/// settings) on the map, each trial one run of the damaged robot.
+void run_mjcf_adapt(const MjcfAdaptOptions& options);
 
 }  // namespace ite::app

@@ -89,7 +89,7 @@ TEST(ArmCliTest, BadInputNamesTheFlagValueAndExpectation) {
   EXPECT_THAT(r.err, HasSubstr("is a map of the arm robot"));
   r = run_cli("adapt --robot arm --slope 5 --quiet");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_THAT(r.err, HasSubstr("--slope, --external and --resume are the hexapod's"));
+  EXPECT_THAT(r.err, HasSubstr("--slope, --external, --resume and --noise are the hexapod's"));
   r = run_cli("adapt --robot crane --quiet");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("--robot 'crane': expected hexapod, arm or mjcf:FILE.xml"));

@@ -128,7 +128,7 @@ TEST(MujocoCliTest, OwnRobotFromMjcfEvaluatesMapsAndAdapts) {
   EXPECT_THAT(read(dir / "map.toml"), HasSubstr("physics = 'mujoco'"));
   const auto intact = run_cli("adapt " + robot + " --map " + dir.string());
   ASSERT_EQ(intact.exit_code, 0) << intact.err;
-  EXPECT_THAT(intact.out, HasSubstr("after 1 trials")) << "intact: the best entry works at once";
+  EXPECT_THAT(intact.out, HasSubstr("at trial 1 of 1")) << "intact: the best entry works at once";
   const auto damaged = run_cli("adapt " + robot + " --map " + dir.string()
                                + " --damage missing:fr_thigh --trials 5");
   ASSERT_EQ(damaged.exit_code, 0) << damaged.err;
@@ -240,4 +240,33 @@ TEST(MujocoCliTest, OwnRobotTakesDamagesAndSlopesAndRefusesHexapodOnlyFlags) {
                               + "/../../data/maps/quadruped_duty --method random");
   EXPECT_EQ(method.exit_code, 2);
   EXPECT_THAT(method.err, HasSubstr("--method does not apply to an MJCF robot"));
+  // observations: exact by default, the 2015 noise on request (and then seeded)
+  const std::string adapt = "adapt " + robot + " --map " + ITE_TEST_DATA_DIR
+                            + "/../../data/maps/quadruped_duty --damage missing:fl_thigh --trials 3";
+  const auto exact = run_cli(adapt);
+  ASSERT_EQ(exact.exit_code, 0) << exact.err;
+  EXPECT_THAT(exact.out, HasSubstr("noise none"));
+  const auto noisy = run_cli(adapt + " --noise paper --seed 2");
+  const auto noisy_again = run_cli(adapt + " --noise paper --seed 2");
+  ASSERT_EQ(noisy.exit_code, 0) << noisy.err;
+  EXPECT_THAT(noisy.out, HasSubstr("noise paper, seed 2"));
+  EXPECT_EQ(noisy.out, noisy_again.out) << "the seed fixes the noise";
+  // each trial line: trial, predicted, observed, true, duty factors
+  const auto first_trial = [](const std::string& out) {
+    std::istringstream in(out.substr(out.find("duty factors\n") + 13));
+    int trial = 0;
+    double predicted = 0;
+    double observed = 0;
+    double truth = 0;
+    in >> trial >> predicted >> observed >> truth;
+    return std::pair<double, double>(observed, truth);
+  };
+  const auto [eo, et] = first_trial(exact.out);
+  const auto [no, nt] = first_trial(noisy.out);
+  EXPECT_EQ(eo, et);
+  EXPECT_EQ(nt, et) << "the same first trial, the same true performance";
+  EXPECT_NE(no, nt) << "the observation is noisy";
+  const auto bad_noise = run_cli(adapt + " --noise loud");
+  EXPECT_EQ(bad_noise.exit_code, 2);
+  EXPECT_THAT(bad_noise.err, HasSubstr("--noise 'loud': expected 'paper' or 'none'"));
 }
