@@ -176,28 +176,17 @@ void run_adapt(const AdaptOptions& options) {
     opt.noise = is_mjcf_robot(opt.robot) ? "none" : "paper";
   }
   if (is_mjcf_robot(opt.robot)) {
-    std::string unsupported;
-    int num_unsupported = 0;
-    const auto refuse = [&](bool given, const char* flag) {
-      if (given) {
-        unsupported += fmt::format("{}{}", unsupported.empty() ? "" : ", ", flag);
-        ++num_unsupported;
-      }
-    };
-    refuse(opt.external, "--external");
-    refuse(opt.method != "ite", "--method");
-    refuse(!opt.trace.empty(), "--trace");
-    refuse(opt.json, "--json");
-    refuse(!opt.resume.empty(), "--resume");
-    refuse(!opt.target.empty(), "--target");
-    refuse(!opt.damage_set.empty(), "--damage-set");
-    refuse(!opt.physics.empty() && opt.physics != "mujoco", "--physics");
-    if (!unsupported.empty()) {
-      throw ConfigError(fmt::format(
-          "--robot {}: {} {} not apply to an MJCF robot yet (it adapts with M-BOA's "
-          "paper settings on MuJoCo)",
-          opt.robot, unsupported, num_unsupported == 1 ? "does" : "do"));
-    }
+    InapplicableFlags refused;
+    refused.check(opt.external, "--external");
+    refused.check(opt.method != "ite", "--method");
+    refused.check(!opt.trace.empty(), "--trace");
+    refused.check(opt.json, "--json");
+    refused.check(!opt.resume.empty(), "--resume");
+    refused.check(!opt.target.empty(), "--target");
+    refused.check(!opt.damage_set.empty(), "--damage-set");
+    refused.check(!opt.physics.empty() && opt.physics != "mujoco", "--physics");
+    refused.throw_if_any("--robot " + opt.robot,
+                         "an MJCF robot yet (it adapts with M-BOA's paper settings on MuJoCo)");
     run_mjcf_adapt(MjcfAdaptOptions{.robot = opt.robot,
                                     .robot_config = opt.robot_config,
                                     .map = opt.map,

@@ -142,24 +142,14 @@ std::string int_list(const std::array<int, hx::kNumLegs>& v) {
 
 void run_eval(const EvalOptions& opt) {
   if (is_mjcf_robot(opt.robot)) {
-    std::string unsupported;
-    int num_unsupported = 0;
-    const auto refuse = [&](bool given, const char* flag) {
-      if (given) {
-        unsupported += fmt::format("{}{}", unsupported.empty() ? "" : ", ", flag);
-        ++num_unsupported;
-      }
-    };
-    refuse(opt.reference, "--reference");
-    refuse(opt.variant != "map", "--variant");
-    refuse(opt.dt_s != 0.0, "--dt");
-    refuse(!opt.telemetry.empty(), "--telemetry");
-    refuse(opt.physics != "ode" && opt.physics != "mujoco", "--physics");
-    if (!unsupported.empty()) {
-      throw ConfigError(fmt::format("--robot {}: {} {} not apply to an MJCF robot (its trial "
-                                    "comes from its robot config, on MuJoCo)",
-                                    opt.robot, unsupported, num_unsupported == 1 ? "does" : "do"));
-    }
+    InapplicableFlags refused;
+    refused.check(opt.reference, "--reference");
+    refused.check(opt.variant != "map", "--variant");
+    refused.check(opt.dt_s != 0.0, "--dt");
+    refused.check(!opt.telemetry.empty(), "--telemetry");
+    refused.check(opt.physics != "ode" && opt.physics != "mujoco", "--physics");
+    refused.throw_if_any("--robot " + opt.robot,
+                         "an MJCF robot (its trial comes from its robot config, on MuJoCo)");
     run_mjcf_eval(opt.robot, opt.robot_config, opt.params, opt.params_file, opt.damages,
                   opt.slope_deg, opt.threads, opt.json);
     return;

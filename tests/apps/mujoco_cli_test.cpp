@@ -22,6 +22,18 @@ std::filesystem::path temp_path(const std::string& name) {
          / ("ite_mujoco_cli_" + std::to_string(getpid()) + "_" + name);
 }
 
+/// 24 quadruped parameters: every signal's alpha = `alpha`, phase and duty 0.5
+std::string quadruped_params(const std::string& alpha) {
+  std::string params;
+  for (int i = 0; i < 24; ++i) {
+    if (i > 0) {
+      params += ' ';
+    }
+    params += i % 3 == 0 ? alpha : std::string("0.5");
+  }
+  return params;
+}
+
 std::string read(const std::filesystem::path& p) {
   std::ifstream in(p);
   std::stringstream ss;
@@ -106,13 +118,7 @@ TEST(MujocoCliTest, MapsWithoutThePhysicsFieldReadAsOde) {
 TEST(MujocoCliTest, OwnRobotFromMjcfEvaluatesMapsAndAdapts) {
   const std::string robot = std::string("--robot mjcf:") + ITE_TEST_DATA_DIR
                             + "/../../examples/quadruped.xml";
-  std::string params;
-  for (int i = 0; i < 24; ++i) {
-    if (i > 0) {
-      params += ' ';
-    }
-    params += i % 3 == 0 ? "0" : "0.5";
-  }
+  const std::string params = quadruped_params("0");
   const auto still = run_cli("eval " + robot + " --json --params \"" + params + "\"");
   ASSERT_EQ(still.exit_code, 0) << still.err;
   const auto j = nlohmann::json::parse(still.out);
@@ -206,13 +212,7 @@ TEST(MujocoCliTest, ExperimentOnAnotherEngineThanTheMapsWarnsAboutTheGap) {
 TEST(MujocoCliTest, OwnRobotTakesDamagesAndSlopesAndRefusesHexapodOnlyFlags) {
   const std::string robot = std::string("--robot mjcf:") + ITE_TEST_DATA_DIR
                             + "/../../examples/quadruped.xml";
-  std::string params;
-  for (int i = 0; i < 24; ++i) {
-    if (i > 0) {
-      params += ' ';
-    }
-    params += i % 3 == 0 ? "0.9" : "0.5";
-  }
+  const std::string params = quadruped_params("0.9");
   const auto flat = run_cli("eval " + robot + " --params \"" + params + "\" --json");
   const auto damaged = run_cli("eval " + robot + " --params \"" + params
                                + "\" --damage unpowered:fl_hip,missing:hr_thigh --slope 10");

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <gmock/gmock.h>
@@ -29,6 +30,26 @@ const std::filesystem::path kExamples = std::filesystem::path(ITE_TEST_DATA_DIR)
 
 sim::mujoco::MjcfRobotConfig quadruped_config() {
   return load_robot_config(kExamples / "quadruped.toml");
+}
+
+/// the best of `n` random controllers on the 21-value grid: (fitness, genome)
+std::pair<double, std::vector<double>> best_random_grid_controller(MjcfEvaluator& e, int n,
+                                                                   std::uint64_t seed) {
+  Rng rng(seed);
+  double best = -1e9;
+  std::vector<double> best_genome;
+  for (int i = 0; i < n; ++i) {
+    std::vector<double> genome(24);
+    for (double& v : genome) {
+      v = static_cast<double>(rng.uniform_int(21)) / 20.0;
+    }
+    const auto ev = e.evaluate(genome);
+    if (ev.valid && ev.fitness > best) {
+      best = ev.fitness;
+      best_genome = genome;
+    }
+  }
+  return {best, best_genome};
 }
 
 /// the example config with one line replaced, written next to the example MJCF
@@ -129,20 +150,7 @@ TEST(MjcfEvaluatorTest, SomeGridControllerWalksTheQuadrupedForward) {
   // the best of 200 random grid controllers walks forward, and does so again when re-run
   const MjcfRobot robot(quadruped_config());
   MjcfEvaluator e(robot);
-  Rng rng(20150527);
-  double best = -1e9;
-  std::vector<double> best_genome;
-  for (int i = 0; i < 200; ++i) {
-    std::vector<double> genome(24);
-    for (double& v : genome) {
-      v = static_cast<double>(rng.uniform_int(21)) / 20.0;
-    }
-    const auto ev = e.evaluate(genome);
-    if (ev.valid && ev.fitness > best) {
-      best = ev.fitness;
-      best_genome = genome;
-    }
-  }
+  const auto [best, best_genome] = best_random_grid_controller(e, 200, 20150527);
   std::printf("best of 200: %.3f m\n", best);
   EXPECT_GT(best, 0.3) << "0.3 m in 5 s";
   EXPECT_EQ(e.evaluate(best_genome).fitness, best);
@@ -193,20 +201,7 @@ TEST(MjcfEvaluatorTest, UnpoweredActuatorsExertNothing) {
   }
   // a gait that walks: without any actuator the robot goes nowhere
   MjcfEvaluator e(intact);
-  Rng rng(7);
-  double best = -1e9;
-  std::vector<double> best_genome;
-  for (int i = 0; i < 60; ++i) {
-    std::vector<double> genome(24);
-    for (double& v : genome) {
-      v = static_cast<double>(rng.uniform_int(21)) / 20.0;
-    }
-    const auto ev = e.evaluate(genome);
-    if (ev.valid && ev.fitness > best) {
-      best = ev.fitness;
-      best_genome = genome;
-    }
-  }
+  const auto [best, best_genome] = best_random_grid_controller(e, 60, 7);
   ASSERT_GT(best, 0.2);
   for (const auto& s : config.signals) {
     for (const auto& a : s.actuators) {
