@@ -217,8 +217,8 @@ void run_arm_map(const ArmMapOptions& opt, Distributed& dist) {
           "only --evals and --threads may be given");
     }
     load_arm_config(dir / "config.toml", config);
-    checkpoint = read_checkpoint(dir);
-    (void)read_arm_map(dir.string(), "--resume");
+    checkpoint = read_arm_map(dir.string(), "--resume");  // one read: the arm's checks, then
+    require_checkpoint(*checkpoint, dir);                  // the checkpoint state
   } else {
     if (opt.out.empty()) {
       throw ConfigError("ite map: --out DIR is required (or --resume DIR)");

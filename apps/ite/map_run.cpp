@@ -92,12 +92,16 @@ std::string run_dir_robot(const std::filesystem::path& dir) {
   }
 }
 
-io::MapFile read_checkpoint(const std::filesystem::path& dir) {
-  io::MapFile map = io::read_map(dir);
+void require_checkpoint(const io::MapFile& map, const std::filesystem::path& dir) {
   if (!map.rng_state) {
     throw IoError(fmt::format("{}: the map has no checkpoint state (not written by ite map?)",
                               dir.string()));
   }
+}
+
+io::MapFile read_checkpoint(const std::filesystem::path& dir) {
+  io::MapFile map = io::read_map(dir);
+  require_checkpoint(map, dir);
   return map;
 }
 

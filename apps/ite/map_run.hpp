@@ -67,6 +67,9 @@ void install_map_stop_handlers();
 /// The `[map] robot` of DIR/config.toml, or "" when there is none (not a run directory).
 [[nodiscard]] std::string run_dir_robot(const std::filesystem::path& dir);
 
+/// @throws ite::IoError when `map` (read from the run in `dir`) holds no checkpoint state
+void require_checkpoint(const io::MapFile& map, const std::filesystem::path& dir);
+
 /// Reads the checkpoint of the run in `dir`.
 /// @throws ite::IoError when there is no map or it holds no checkpoint state
 [[nodiscard]] io::MapFile read_checkpoint(const std::filesystem::path& dir);
