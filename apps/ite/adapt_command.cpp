@@ -3,6 +3,9 @@
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdlib>
+#include <functional>
+#include <span>
+#include <algorithm>
 #include <iostream>
 #include <fmt/core.h>
 #include <memory>
@@ -169,34 +172,38 @@ void run_external(const AdaptOptions& opt, const adapt::Repertoire& repertoire, 
   std::fflush(stdout);
 }
 
+/// The robot adapted in simulation: the hexapod (its 2015 adaptation simulator) or a user's MJCF
+/// robot, damaged; one call runs one trial.
+struct SimulatedRobot {
+  std::string description;  ///< for the header line
+  std::function<SimulatedTrial(std::span<const double>)> run;
+  std::optional<double> reference;  ///< the hexapod's reference gait's performance here
+};
+
 void run_adapt(const AdaptOptions& options) {
   AdaptOptions opt = options;
-  if (opt.noise.empty()) {
-    // the 2015 experiments' noise belongs to the paper's hexapod (its 2.5 m clamp included)
-    opt.noise = is_mjcf_robot(opt.robot) ? "none" : "paper";
-  }
-  if (is_mjcf_robot(opt.robot)) {
+  const bool mjcf = is_mjcf_robot(opt.robot);
+  const bool external = opt.external || !opt.resume.empty();
+  if (external) {
+    // a physical robot: it is damaged as it is, on the ground it stands on, and it measures
     InapplicableFlags refused;
-    refused.check(opt.external, "--external");
-    refused.check(opt.method != "ite", "--method");
+    refused.check(!opt.damages.empty(), "--damage");
+    refused.check(opt.slope_deg != 0.0, "--slope");
+    refused.check(!opt.noise.empty(), "--noise");
+    refused.check(!opt.physics.empty(), "--physics");
     refused.check(!opt.trace.empty(), "--trace");
     refused.check(opt.json, "--json");
-    refused.check(!opt.resume.empty(), "--resume");
-    refused.check(!opt.target.empty(), "--target");
-    refused.check(!opt.damage_set.empty(), "--damage-set");
-    refused.check(!opt.physics.empty() && opt.physics != "mujoco", "--physics");
-    refused.throw_if_any("--robot " + opt.robot,
-                         "an MJCF robot yet (it adapts with M-BOA's paper settings on MuJoCo)");
-    run_mjcf_adapt(MjcfAdaptOptions{.robot = opt.robot,
-                                    .robot_config = opt.robot_config,
-                                    .map = opt.map,
-                                    .damages = opt.damages,
-                                    .slope_deg = opt.slope_deg,
-                                    .trials = opt.trials,
-                                    .noise = opt.noise,
-                                    .seed = opt.seed,
-                                    .quiet = opt.quiet});
-    return;
+    refused.throw_if_any("ite adapt --external",
+                         "a physical robot (it is damaged as it is, on its own ground, and "
+                         "reports what it did; the session is saved in --log)");
+  }
+  if (opt.noise.empty()) {
+    // the 2015 experiments' noise belongs to the paper's hexapod (its 2.5 m clamp included)
+    opt.noise = mjcf ? "none" : "paper";
+  }
+  if (mjcf && !opt.physics.empty() && opt.physics != "mujoco") {
+    throw ConfigError(fmt::format("--physics {}: an MJCF robot ({}) is simulated with mujoco",
+                                  opt.physics, opt.robot));
   }
   if (opt.noise != "paper" && opt.noise != "none") {
     throw ConfigError(fmt::format("--noise '{}': expected 'paper' or 'none'", opt.noise));
@@ -207,9 +214,19 @@ void run_adapt(const AdaptOptions& options) {
                                   opt.trials));
   }
   const int trials = opt.trials > 0 ? opt.trials : 20;
+  if (mjcf && opt.map.empty()) {
+    throw ConfigError(fmt::format("ite adapt --robot {}: --map DIR (a map of this robot) is "
+                                  "required",
+                                  opt.robot));
+  }
   const std::string map_path = opt.map.empty() ? default_map_path() : opt.map;
   const io::MapFile map = io::read_map(map_path);
-  if (map.info.robot != "hexapod" || map.genome_dim != hx::kNumParams) {
+  std::unique_ptr<MjcfAdaptRobot> own;  // a user's robot, damaged
+  if (mjcf) {
+    own = std::make_unique<MjcfAdaptRobot>(opt.robot, opt.robot_config, opt.damages,
+                                           opt.slope_deg);
+    own->check_map(map, map_path);
+  } else if (map.info.robot != "hexapod" || map.genome_dim != hx::kNumParams) {
     throw ConfigError(fmt::format("--map {}: a {} map with {} parameters; ite adapt drives the "
                                   "hexapod (36 parameters)",
                                   map_path, map.info.robot, map.genome_dim));
@@ -218,50 +235,89 @@ void run_adapt(const AdaptOptions& options) {
     throw ConfigError(fmt::format("--map {}: the map has no entries", map_path));
   }
   const adapt::Repertoire repertoire = adapt::Repertoire::from_elites(map.elites);
-  if (opt.external || !opt.resume.empty()) {
+  if (external) {
     run_external(opt, repertoire, trials, map_path);
     return;
   }
-  std::unique_ptr<adapt::Adapter> adapter = make_adapter(opt.method, repertoire, trials, opt.seed);
-
-  // the damaged robot, simulated as in the 2015 adaptation experiments
-  const hx::Damage damage = hx::parse_damages(opt.damages);
-  const sim::RobotModel model = hx::build_model(hx::HexapodParams{}, damage);
-  sim::WorldConfig world;
-  world.slope_rad = slope_rad;
-  // the simulated robot's physics: the map's unless --physics says otherwise (a reality gap)
-  const PhysicsChoice physics = resolve_physics(opt.physics.empty() ? map.info.physics : opt.physics);
-  if (sim::physics_name(physics.physics) != map.info.physics) {
-    fmt::print(stderr, "warning: reality gap: the map was made with {} physics, the damaged robot "
-               "is simulated with {} (docs/mujoco.md)\n", map.info.physics,
-               sim::physics_name(physics.physics));
+  // the map's best entry: the policy gradient's start on a user's robot (on the hexapod it
+  // starts, as in the paper, from the reference gait)
+  const qd::Elite& map_best = *std::max_element(
+      map.elites.begin(), map.elites.end(),
+      [](const qd::Elite& a, const qd::Elite& b) { return a.fitness < b.fitness; });
+  ControllerSpace space;
+  space.genome_dim = static_cast<int>(map.genome_dim);
+  if (mjcf) {
+    space.start = map_best.genome;
   }
-  hx::EvalConfig config;
-  config.variant = hx::EvalConfig::Variant::kAdaptation;
-  config = config.for_physics(physics.physics);
-  hx::HexapodEvaluator robot(model, world, config, physics.factory());
-  const double reference = robot.run(hx::reference_gait()).fitness_m;
+  std::unique_ptr<adapt::Adapter> adapter =
+      make_adapter(opt.method, repertoire, trials, opt.seed, space);
+
+  SimulatedRobot robot;
+  // the hexapod's evaluator keeps references to its model and world: they live here
+  std::optional<sim::RobotModel> model;
+  sim::WorldConfig world;
+  std::unique_ptr<hx::HexapodEvaluator> hexapod;
+  if (mjcf) {
+    robot.description = fmt::format("{} ({})", opt.robot, own->condition());
+    robot.run = [&own](std::span<const double> genome) { return own->run(genome); };
+  } else {
+    // the damaged robot, simulated as in the 2015 adaptation experiments
+    const hx::Damage damage = hx::parse_damages(opt.damages);
+    model.emplace(hx::build_model(hx::HexapodParams{}, damage));
+    world.slope_rad = slope_rad;
+    // the simulated robot's physics: the map's unless --physics says otherwise (a reality gap)
+    const PhysicsChoice physics =
+        resolve_physics(opt.physics.empty() ? map.info.physics : opt.physics);
+    if (sim::physics_name(physics.physics) != map.info.physics) {
+      fmt::print(stderr, "warning: reality gap: the map was made with {} physics, the damaged "
+                 "robot is simulated with {} (docs/mujoco.md)\n", map.info.physics,
+                 sim::physics_name(physics.physics));
+    }
+    hx::EvalConfig config;
+    config.variant = hx::EvalConfig::Variant::kAdaptation;
+    config = config.for_physics(physics.physics);
+    hexapod = std::make_unique<hx::HexapodEvaluator>(*model, world, config, physics.factory());
+    robot.description = fmt::format("the hexapod ({}, slope {} deg)", damage.to_string(),
+                                    opt.slope_deg);
+    robot.reference = hexapod->run(hx::reference_gait()).fitness_m;
+    robot.run = [&hexapod](std::span<const double> genome) {
+      const hx::TrialResult r = hexapod->run(genome);
+      return SimulatedTrial{
+          .measured = r.status == hx::TrialResult::Status::kInvalid ? 0.0 : r.fitness_m,
+          .behaviour = std::vector<double>(r.duty_factors.begin(), r.duty_factors.end())};
+    };
+  }
+  const std::string compared =
+      robot.reference ? fmt::format("the reference gait: {:.3f} m", *robot.reference)
+                      : fmt::format("the map's best entry: {:.3f} m intact", map_best.fitness);
   Rng noise_rng = Rng::derive(opt.seed, 2);
 
   if (!opt.quiet) {
-    fmt::print(stderr, "ite adapt: {} on the hexapod ({}, slope {} deg), map {} ({} entries), "
-               "noise {}, up to {} trials; the reference gait does {:.2f} m here\n",
-               opt.method, damage.to_string(), opt.slope_deg, map_path, map.elites.size(),
-               opt.noise, trials, reference);
+    fmt::print(stderr, "ite adapt: {} on {}, map {} ({} entries), noise {}, seed {}, up to {} "
+               "trials; {}\n",
+               opt.method, robot.description, map_path, map.elites.size(), opt.noise, opt.seed,
+               trials,
+               robot.reference ? fmt::format("the reference gait does {:.2f} m here",
+                                             *robot.reference)
+                               : fmt::format("the map's best entry does {:.2f} m intact",
+                                             map_best.fitness));
     fmt::print(stderr, "{:>5} {:>6} {:>9} {:>8} {:>9} {:>9} {:>9}  {}\n", "trial", "cell",
                "predicted", "stddev", "measured", "observed", "best", "stop test");
   }
-  std::string csv =
-      "trial,entry,cell,prior,predicted_mean,predicted_stddev,ucb,measured,observed,best,"
-      "max_mean,stop_threshold,stop_met,d0,d1,d2,d3,d4,d5\n";
-  std::vector<std::array<double, hx::kNumLegs>> measured_duty;
+  const std::size_t num_behaviour = map.elites.front().descriptor.size();
+  std::string csv = "trial,entry,cell,prior,predicted_mean,predicted_stddev,ucb,measured,observed,"
+                    "best,max_mean,stop_threshold,stop_met";
+  for (std::size_t i = 0; i < num_behaviour; ++i) {
+    csv += fmt::format(",d{}", i);
+  }
+  csv += '\n';
+  std::vector<std::vector<double>> measured_behaviour;
   while (!adapter->should_stop()) {
     const adapt::Proposal p = adapter->propose();
-    const hx::TrialResult r = robot.run(p.genome);
-    const double measured = r.status == hx::TrialResult::Status::kInvalid ? 0.0 : r.fitness_m;
-    const double observed = opt.noise == "paper" ? paper_noise(measured, noise_rng) : measured;
+    const SimulatedTrial r = robot.run(p.genome);
+    const double observed = opt.noise == "paper" ? paper_noise(r.measured, noise_rng) : r.measured;
     adapter->observe(observed);
-    measured_duty.push_back(r.duty_factors);
+    measured_behaviour.push_back(r.behaviour);
     const adapt::Trial& t = adapter->result().trace.back();
     const int k = adapter->num_trials();
     if (!opt.quiet) {
@@ -273,12 +329,12 @@ void run_adapt(const AdaptOptions& options) {
               : "(fixed budget)";
       fmt::print(stderr, "{:>5} {:>6} {:>9} {:>8} {:>9.3f} {:>9.3f} {:>9.3f}  {}\n", k,
                  p.cell_index >= 0 ? std::to_string(p.cell_index) : "-", fmt_num(p.mean),
-                 fmt_num(p.stddev), measured, observed, t.best_observed, stop);
+                 fmt_num(p.stddev), r.measured, observed, t.best_observed, stop);
     }
     csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}", k, p.entry_index, p.cell_index,
-                       p.prior, p.mean, p.stddev, p.ucb, measured, observed, t.best_observed,
+                       p.prior, p.mean, p.stddev, p.ucb, r.measured, observed, t.best_observed,
                        t.max_mean, t.stop_threshold, t.stop_met ? 1 : 0);
-    for (double d : r.duty_factors) {
+    for (double d : r.behaviour) {
       csv += fmt::format(",{}", d);
     }
     csv += '\n';
@@ -293,21 +349,22 @@ void run_adapt(const AdaptOptions& options) {
   const std::vector<double> best_descriptor =
       !best.proposal.descriptor.empty()
           ? best.proposal.descriptor
-          : std::vector<double>(measured_duty[static_cast<std::size_t>(result.best_trial_index)]
-                                    .begin(),
-                                measured_duty[static_cast<std::size_t>(result.best_trial_index)]
-                                    .end());
+          : measured_behaviour[static_cast<std::size_t>(result.best_trial_index)];
   if (opt.json) {
     nlohmann::ordered_json j;
+    j["robot"] = opt.robot;
     j["method"] = opt.method;
     j["trials"] = adapter->num_trials();
     j["stopped"] = stopped;
     j["best_performance"] = best.observed;
     j["best_params"] = best.proposal.genome;
     j["best_descriptor"] = best_descriptor;
-    j["reference_performance"] = reference;
     j["best_trial"] = result.best_trial_index + 1;
-    j["damage"] = damage.to_string();
+    if (robot.reference) {
+      j["reference_performance"] = *robot.reference;
+    }
+    j["map_best_performance"] = map_best.fitness;
+    j["damage"] = mjcf ? own->condition() : hx::parse_damages(opt.damages).to_string();
     j["slope_deg"] = opt.slope_deg;
     j["noise"] = opt.noise;
     j["seed"] = opt.seed;
@@ -316,11 +373,11 @@ void run_adapt(const AdaptOptions& options) {
   }
   if (!opt.quiet) {
     fmt::print(stderr, "ite adapt: {} after {} trials; best: trial {} with {:.3f} m (cell {}), "
-               "the reference gait: {:.3f} m{}\n",
+               "{}{}\n",
                stopped ? "stopped" : "budget used", adapter->num_trials(),
                result.best_trial_index + 1, best.observed,
                best.proposal.cell_index >= 0 ? std::to_string(best.proposal.cell_index) : "-",
-               reference, opt.trace.empty() ? "" : "; trace in " + opt.trace);
+               compared, opt.trace.empty() ? "" : "; trace in " + opt.trace);
   }
 }
 
@@ -333,7 +390,7 @@ double paper_noise(double value, Rng& rng) {
 
 std::unique_ptr<adapt::Adapter> make_adapter(const std::string& method,
                                              const adapt::Repertoire& rep, int trials,
-                                             std::uint64_t seed) {
+                                             std::uint64_t seed, const ControllerSpace& space) {
   const Rng rng = Rng::derive(seed, 1);
   if (method == "ite") {
     adapt::MboaConfig c;
@@ -353,11 +410,15 @@ std::unique_ptr<adapt::Adapter> make_adapter(const std::string& method,
   if (method == "bo-params") {
     adapt::BoParamsConfig c;
     c.max_trials = trials;
+    c.genome_dim = space.genome_dim;
     return std::make_unique<adapt::BoParams>(c, rng);
   }
   if (method == "policy-gradient") {
     adapt::PolicyGradientConfig c;
     c.max_trials = trials;
+    if (!space.start.empty()) {
+      return std::make_unique<adapt::PolicyGradient>(c, space.start, rng);
+    }
     const auto ref = hx::reference_gait();
     return std::make_unique<adapt::PolicyGradient>(c, std::vector<double>(ref.begin(), ref.end()),
                                                    rng);

@@ -361,77 +361,69 @@ void run_mjcf_map(const MjcfMapOptions& opt, Distributed& dist) {
   drive_map(std::move(setup), dist, pool_evaluate(pool), map_stop_flag());
 }
 
-void run_mjcf_adapt(const MjcfAdaptOptions& opt) {
-  const std::string& robot = opt.robot;
-  const std::string& map_path = opt.map;
-  if (opt.noise != "paper" && opt.noise != "none") {
-    throw ConfigError(fmt::format("--noise '{}': expected 'paper' or 'none'", opt.noise));
-  }
-  if (map_path.empty()) {
-    throw ConfigError("ite adapt --robot mjcf:...: --map DIR (a map of this robot) is required");
-  }
-  sim::mujoco::MjcfRobotConfig config = robot_config_of(robot, opt.robot_config);
-  apply_damages(config, opt.damages, opt.slope_deg);
-  const io::MapFile map = io::read_map(map_path);
-  if (static_cast<int>(map.genome_dim) != config.genome_dim()) {
-    throw ConfigError(
-        fmt::format("--map {}: {} parameters per controller, the robot's config "
-                    "has {} (3 per signal group)",
-                    map_path, map.genome_dim, config.genome_dim()));
-  }
-  if (map.elites.empty()) {
-    throw ConfigError(fmt::format("--map {}: the map has no entries", map_path));
-  }
-  const std::string damage_text = damage_description(config);
-  const sim::mujoco::MjcfRobot damaged(config);
-  mj::MjcfEvaluator robot_sim(damaged);
-  const adapt::Repertoire repertoire = adapt::Repertoire::from_elites(map.elites);
-  adapt::MboaConfig mboa;
-  if (opt.trials > 0) {
-    mboa.max_trials = opt.trials;
-  }
-  adapt::Mboa adapter(repertoire, mboa);
-  Rng noise_rng = Rng::derive(opt.seed, 2);  // as the hexapod's ite adapt
-  if (!opt.quiet) {
-    fmt::print("ite adapt: M-BOA on {} ({}), map {} ({} entries), noise {}, seed {}\n", robot,
-               damage_text, map_path, map.elites.size(), opt.noise, opt.seed);
-    fmt::print("{:>5} {:>9} {:>9} {:>9}  {}\n", "trial", "predicted", "observed", "true",
-               "duty factors");
-  }
-  std::vector<double> truth;  // the noise-free performance of each trial
-  while (!adapter.should_stop()) {
-    const adapt::Proposal p = adapter.propose();
-    const sim::mujoco::MjcfTrial t = robot_sim.run(p.genome);
-    const double measured = t.valid ? t.fitness_m : 0.0;
-    const double observed = opt.noise == "paper" ? paper_noise(measured, noise_rng) : measured;
-    truth.push_back(measured);
-    adapter.observe(observed);
-    if (!opt.quiet) {
-      std::string duty;
-      for (double d : t.duty_factors) {
-        duty += fmt::format(" {:.2f}", d);
-      }
-      fmt::print("{:>5} {:>9.3f} {:>9.3f} {:>9.3f} {}\n", adapter.num_trials(), p.mean, observed,
-                 measured, duty);
-    }
-  }
-  const adapt::AdaptationResult& result = adapter.result();
-  std::size_t kept = 0;
-  for (std::size_t i = 0; i < result.trace.size(); ++i) {
-    if (result.trace[i].observed > result.trace[kept].observed) {
-      kept = i;
-    }
-  }
-  fmt::print("best: {:.3f} m observed ({:.3f} m without noise) at trial {} of {} (the map's best "
-             "entry does {:.3f} m intact)\n",
-             result.trace[kept].observed, truth[kept], kept + 1, adapter.num_trials(),
-             result.trace.front().proposal.prior);
+struct MjcfAdaptRobot::Impl {
+  std::string robot;
+  std::string condition;
+  sim::mujoco::MjcfRobot damaged;
+  mj::MjcfEvaluator evaluator;
+
+  Impl(std::string robot_flag, const sim::mujoco::MjcfRobotConfig& config)
+      : robot(std::move(robot_flag)),
+        condition(damage_description(config)),
+        damaged(config),
+        evaluator(damaged) {}
+};
+
+MjcfAdaptRobot::MjcfAdaptRobot(const std::string& robot, const std::string& robot_config,
+                               const std::vector<std::string>& damages, double slope_deg) {
+  sim::mujoco::MjcfRobotConfig config = robot_config_of(robot, robot_config);
+  apply_damages(config, damages, slope_deg);
+  impl_ = std::make_unique<Impl>(robot, config);
 }
+
+MjcfAdaptRobot::~MjcfAdaptRobot() = default;
+
+void MjcfAdaptRobot::check_map(const io::MapFile& map, const std::string& map_path) const {
+  const sim::mujoco::MjcfRobotConfig& config = impl_->damaged.config();
+  if (static_cast<int>(map.genome_dim) != config.genome_dim()) {
+    throw ConfigError(fmt::format("--map {}: {} parameters per controller, the robot's config "
+                                  "has {} (3 per signal group)",
+                                  map_path, map.genome_dim, config.genome_dim()));
+  }
+  if (!map.elites.empty()
+      && static_cast<int>(map.elites.front().descriptor.size()) != config.num_feet()) {
+    throw ConfigError(fmt::format("--map {}: descriptors of {} values, the robot's config has {} "
+                                  "feet",
+                                  map_path, map.elites.front().descriptor.size(),
+                                  config.num_feet()));
+  }
+}
+
+SimulatedTrial MjcfAdaptRobot::run(std::span<const double> genome) {
+  const sim::mujoco::MjcfTrial t = impl_->evaluator.run(genome);
+  return SimulatedTrial{.measured = t.valid ? t.fitness_m : 0.0, .behaviour = t.duty_factors};
+}
+
+const std::string& MjcfAdaptRobot::condition() const { return impl_->condition; }
 
 #else
 
-void run_mjcf_adapt(const MjcfAdaptOptions& opt) {
-  throw ConfigError("--robot " + opt.robot + ": this ite was built without MuJoCo");
+struct MjcfAdaptRobot::Impl {};
+
+MjcfAdaptRobot::MjcfAdaptRobot(const std::string& robot, const std::string&,
+                               const std::vector<std::string>&, double) {
+  throw ConfigError("--robot " + robot + ": this ite was built without MuJoCo");
+}
+
+MjcfAdaptRobot::~MjcfAdaptRobot() = default;
+
+void MjcfAdaptRobot::check_map(const io::MapFile&, const std::string&) const {}
+
+SimulatedTrial MjcfAdaptRobot::run(std::span<const double>) { return {}; }
+
+const std::string& MjcfAdaptRobot::condition() const {
+  static const std::string none;
+  return none;
 }
 
 bool is_mjcf_robot(const std::string& robot) {

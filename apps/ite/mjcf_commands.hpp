@@ -1,10 +1,13 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "apps/ite/distributed.hpp"
+#include "ite/io/map_io.hpp"
 
 namespace ite::app {
 
@@ -43,21 +46,39 @@ struct MjcfMapOptions {
 /// A resumed run refuses an MJCF or robot config that changed since it started.
 void run_mjcf_map(const MjcfMapOptions& options, Distributed& dist);
 
-struct MjcfAdaptOptions {
-  std::string robot;
-  std::string robot_config;
-  std::string map;
-  std::vector<std::string> damages;  ///< missing:BODY | unpowered:ACTUATOR
-  double slope_deg{0.0};
-  int trials{0};           ///< 0: M-BOA's default budget
-  std::string noise{"paper"};  ///< "paper": observations x N(0.95, 0.1^2), as the hexapod's
-  std::uint64_t seed{1};   ///< of the noise
-  bool quiet{false};
+/// One simulated trial of the robot `ite adapt` adapts.
+struct SimulatedTrial {
+  double measured{0.0};           ///< the performance (m along the forward axis); 0 if invalid
+  std::vector<double> behaviour;  ///< the measured behaviour descriptor (duty factor per foot)
 };
 
-/// `ite adapt --robot mjcf:FILE.xml [--robot-config F] --map DIR [--damage missing:BODY |
-/// unpowered:ACTUATOR ...] [--slope DEG] [--noise paper|none] [--seed S]`: M-BOA (paper
-/// settings) on the map, each trial one run of the damaged robot.
-void run_mjcf_adapt(const MjcfAdaptOptions& options);
+/// A user's MJCF robot as `ite adapt` simulates it: damaged (--damage missing:BODY |
+/// unpowered:ACTUATOR), on its slope, on MuJoCo; the robot settles once on construction.
+class MjcfAdaptRobot {
+ public:
+  /// @param robot "mjcf:FILE.xml"; @param robot_config default FILE.toml beside the MJCF
+  /// @throws ite::ConfigError for a bad robot config, damage or slope; ite::SimError if the
+  ///         robot cannot settle
+  MjcfAdaptRobot(const std::string& robot, const std::string& robot_config,
+                 const std::vector<std::string>& damages, double slope_deg);
+  ~MjcfAdaptRobot();
+  MjcfAdaptRobot(const MjcfAdaptRobot&) = delete;
+  MjcfAdaptRobot& operator=(const MjcfAdaptRobot&) = delete;
+  MjcfAdaptRobot(MjcfAdaptRobot&&) = delete;
+  MjcfAdaptRobot& operator=(MjcfAdaptRobot&&) = delete;
+
+  /// @throws ite::ConfigError if the map's controllers or descriptors are not this robot's
+  void check_map(const io::MapFile& map, const std::string& map_path) const;
+
+  /// @throws std::invalid_argument on a wrong count or a value outside [0, 1]
+  [[nodiscard]] SimulatedTrial run(std::span<const double> genome);
+
+  /// "missing fr_thigh, slope 10 deg", or "intact"
+  [[nodiscard]] const std::string& condition() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace ite::app

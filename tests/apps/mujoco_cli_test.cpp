@@ -132,13 +132,19 @@ TEST(MujocoCliTest, OwnRobotFromMjcfEvaluatesMapsAndAdapts) {
   const auto map = run_cli("map " + robot + " --evals 400 --threads 2 --quiet --out " + dir.string());
   ASSERT_EQ(map.exit_code, 0) << map.err;
   EXPECT_THAT(read(dir / "map.toml"), HasSubstr("physics = 'mujoco'"));
-  const auto intact = run_cli("adapt " + robot + " --map " + dir.string());
+  const auto intact = run_cli("adapt " + robot + " --json --map " + dir.string());
   ASSERT_EQ(intact.exit_code, 0) << intact.err;
-  EXPECT_THAT(intact.out, HasSubstr("at trial 1 of 1")) << "intact: the best entry works at once";
+  const auto first = nlohmann::json::parse(intact.out);
+  EXPECT_EQ(first["trials"], 1) << "intact: the best entry works at once\n" << intact.err;
+  EXPECT_EQ(first["best_trial"], 1);
+  EXPECT_TRUE(first["stopped"].get<bool>());
+  EXPECT_DOUBLE_EQ(first["best_performance"].get<double>(),
+                   first["map_best_performance"].get<double>())
+      << "the intact robot walks its map's best gait as the map says (no noise by default)";
   const auto damaged = run_cli("adapt " + robot + " --map " + dir.string()
                                + " --damage missing:fr_thigh --trials 5");
   ASSERT_EQ(damaged.exit_code, 0) << damaged.err;
-  EXPECT_THAT(damaged.out, HasSubstr("(missing fr_thigh)"));
+  EXPECT_THAT(damaged.err, HasSubstr("(missing fr_thigh)"));
   const auto bad = run_cli("adapt " + robot + " --map " + dir.string() + " --damage shortened:1");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_THAT(bad.err, HasSubstr("expected missing:BODY"));
@@ -236,37 +242,146 @@ TEST(MujocoCliTest, OwnRobotTakesDamagesAndSlopesAndRefusesHexapodOnlyFlags) {
   const auto reference = run_cli("eval " + robot + " --reference --dt 0.01");
   EXPECT_EQ(reference.exit_code, 2);
   EXPECT_THAT(reference.err, HasSubstr("--reference, --dt do not apply to an MJCF robot"));
-  const auto method = run_cli("adapt " + robot + " --map " + ITE_TEST_DATA_DIR
-                              + "/../../data/maps/quadruped_duty --method random");
-  EXPECT_EQ(method.exit_code, 2);
-  EXPECT_THAT(method.err, HasSubstr("--method does not apply to an MJCF robot"));
   // observations: exact by default, the 2015 noise on request (and then seeded)
   const std::string adapt = "adapt " + robot + " --map " + ITE_TEST_DATA_DIR
                             + "/../../data/maps/quadruped_duty --damage missing:fl_thigh --trials 3";
-  const auto exact = run_cli(adapt);
-  ASSERT_EQ(exact.exit_code, 0) << exact.err;
-  EXPECT_THAT(exact.out, HasSubstr("noise none"));
-  const auto noisy = run_cli(adapt + " --noise paper --seed 2");
-  const auto noisy_again = run_cli(adapt + " --noise paper --seed 2");
-  ASSERT_EQ(noisy.exit_code, 0) << noisy.err;
-  EXPECT_THAT(noisy.out, HasSubstr("noise paper, seed 2"));
-  EXPECT_EQ(noisy.out, noisy_again.out) << "the seed fixes the noise";
-  // each trial line: trial, predicted, observed, true, duty factors
-  const auto first_trial = [](const std::string& out) {
-    std::istringstream in(out.substr(out.find("duty factors\n") + 13));
-    int trial = 0;
-    double predicted = 0;
-    double observed = 0;
-    double truth = 0;
-    in >> trial >> predicted >> observed >> truth;
-    return std::pair<double, double>(observed, truth);
+  const auto trace_dir = temp_path("mjcf_adapt_trace");
+  std::filesystem::create_directories(trace_dir);
+  const auto traced = [&](const std::string& args, const std::string& name) {
+    const auto path = trace_dir / name;
+    const auto r = run_cli(args + " --trace " + path.string());
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return std::pair<ite::test::CliRun, std::string>(r, read(path));
   };
-  const auto [eo, et] = first_trial(exact.out);
-  const auto [no, nt] = first_trial(noisy.out);
+  const auto [exact, exact_csv] = traced(adapt, "exact.csv");
+  EXPECT_THAT(exact.err, HasSubstr("noise none"));
+  const auto [noisy, noisy_csv] = traced(adapt + " --noise paper --seed 2", "noisy.csv");
+  const auto [again, again_csv] = traced(adapt + " --noise paper --seed 2", "again.csv");
+  EXPECT_THAT(noisy.err, HasSubstr("noise paper, seed 2"));
+  EXPECT_EQ(noisy_csv, again_csv) << "the seed fixes the noise";
+  // the first trial's row: trial, entry, cell, prior, mean, stddev, ucb, measured, observed, ...
+  const auto first_trial = [](const std::string& csv) {
+    std::istringstream in(csv);
+    std::string header;
+    std::string row;
+    std::getline(in, header);
+    std::getline(in, row);
+    std::vector<std::string> f;
+    std::istringstream fields(row);
+    for (std::string v; std::getline(fields, v, ',');) {
+      f.push_back(v);
+    }
+    EXPECT_EQ(f.size(), 13U + 4U) << "13 columns and the 4 feet's duty factors: " << row;
+    return std::pair<double, double>(std::stod(f.at(8)), std::stod(f.at(7)));
+  };
+  const auto [eo, et] = first_trial(exact_csv);
+  const auto [no, nt] = first_trial(noisy_csv);
   EXPECT_EQ(eo, et);
   EXPECT_EQ(nt, et) << "the same first trial, the same true performance";
   EXPECT_NE(no, nt) << "the observation is noisy";
+  std::filesystem::remove_all(trace_dir);
   const auto bad_noise = run_cli(adapt + " --noise loud");
   EXPECT_EQ(bad_noise.exit_code, 2);
   EXPECT_THAT(bad_noise.err, HasSubstr("--noise 'loud': expected 'paper' or 'none'"));
+}
+
+TEST(MujocoCliTest, OwnRobotAdaptsWithTheBaselinesAndOverTheRobotProtocol) {
+  const std::string robot = std::string("--robot mjcf:") + ITE_TEST_DATA_DIR
+                            + "/../../examples/quadruped.xml";
+  const std::string map = std::string(ITE_TEST_DATA_DIR) + "/../../data/maps/quadruped_duty";
+  // the map's best entry, independently of ite adapt: the highest fitness of the CSV export
+  const auto csv = run_cli("map export --format csv " + map);
+  ASSERT_EQ(csv.exit_code, 0) << csv.err;
+  std::istringstream rows(csv.out);
+  std::string header;
+  std::getline(rows, header);
+  std::vector<std::string> columns;
+  {
+    std::istringstream h(header);
+    for (std::string c; std::getline(h, c, ',');) {
+      columns.push_back(c);
+    }
+  }
+  const auto column = [&](const std::string& name) {
+    const auto it = std::find(columns.begin(), columns.end(), name);
+    EXPECT_NE(it, columns.end()) << name << " in " << header;
+    return static_cast<std::size_t>(it - columns.begin());
+  };
+  const std::size_t fitness_col = column("fitness");
+  const std::size_t p0 = column("p0");
+  double best = -1e9;
+  std::vector<double> best_genome;
+  for (std::string row; std::getline(rows, row);) {
+    std::vector<double> v;
+    std::istringstream f(row);
+    for (std::string x; std::getline(f, x, ',');) {
+      v.push_back(std::stod(x));
+    }
+    if (v.at(fitness_col) > best) {
+      best = v[fitness_col];
+      best_genome.assign(v.begin() + static_cast<long>(p0), v.begin() + static_cast<long>(p0) + 24);
+    }
+  }
+  ASSERT_EQ(best_genome.size(), 24U);
+
+  // the baselines use their whole budget and search the robot's 24 parameters
+  for (const std::string method : {"random", "bo-noprior", "bo-params", "policy-gradient"}) {
+    const auto r = run_cli("adapt " + robot + " --map " + map + " --damage missing:fl_thigh "
+                           "--trials 3 --json --quiet --method " + method);
+    ASSERT_EQ(r.exit_code, 0) << method << ": " << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["trials"], 3) << method;
+    EXPECT_FALSE(j["stopped"].get<bool>()) << method;
+    ASSERT_EQ(j["best_params"].size(), 24U) << method;
+    EXPECT_EQ(j["best_descriptor"].size(), 4U) << method;
+    if (method == "policy-gradient") {
+      // its first iteration perturbs the start policy, the map's best entry, by at most 0.05
+      for (std::size_t i = 0; i < 24; ++i) {
+        EXPECT_NEAR(j["best_params"][i].get<double>(), best_genome[i], 0.05 + 1e-9) << i;
+      }
+    }
+  }
+
+  // a physical quadruped: ite proposes map entries of 24 parameters and 4 duty factors; the
+  // "robot" here is the MJCF robot without its front-left leg, run by ite eval
+  const auto log = temp_path("mjcf_session.json");
+  std::filesystem::remove(log);
+  ite::test::PipedCli session("adapt --external --quiet " + robot + " --map " + map
+                              + " --trials 5 --log " + log.string());
+  nlohmann::json done;
+  int answered = 0;
+  while (true) {
+    const nlohmann::json m = session.read();
+    if (m.is_null() || m.contains("done")) {
+      done = m;
+      break;
+    }
+    ASSERT_EQ(m["params"].size(), 24U);
+    ASSERT_EQ(m["descriptor"].size(), 4U);
+    std::ostringstream params;
+    params.precision(17);
+    for (const auto& v : m["params"]) {
+      params << v.get<double>() << ' ';
+    }
+    const auto trial = run_cli("eval " + robot + " --damage missing:fl_thigh --json --params '"
+                               + params.str() + "'");
+    ASSERT_EQ(trial.exit_code, 0) << trial.err;
+    const double measured = nlohmann::json::parse(trial.out)["fitness"].get<double>();
+    session.write(nlohmann::json{{"trial", m["trial"]}, {"performance", measured}}.dump());
+    ++answered;
+  }
+  const auto [code, err] = session.finish();
+  ASSERT_EQ(code, 0) << err;
+  ASSERT_FALSE(done.is_null());
+  EXPECT_EQ(done["trials"], answered);
+  EXPECT_LE(answered, 5);
+  EXPECT_EQ(done["best_params"].size(), 24U);
+  const auto state = nlohmann::json::parse(read(log));
+  EXPECT_EQ(state["observations"].size(), static_cast<std::size_t>(answered));
+  // on a physical robot, damages and slopes are what they are: such flags are refused
+  const auto refused = run_cli("adapt --external " + robot + " --map " + map
+                               + " --damage missing:fl_thigh --slope 5");
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_THAT(refused.err, HasSubstr("--damage, --slope do not apply to a physical robot"));
+  std::filesystem::remove(log);
 }
