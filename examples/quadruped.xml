@@ -10,11 +10,24 @@
     <geom condim="3" friction="0.9 0.005 0.0001" contype="1" conaffinity="1"/>
     <position kp="12" ctrllimited="true" forcelimited="true" forcerange="-4 4"/>
   </default>
+  <!-- how ite render draws it (no effect on the physics) -->
+  <visual>
+    <headlight ambient="0.3 0.3 0.3" diffuse="0.5 0.5 0.5"/>
+  </visual>
+  <asset>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.55 0.65 0.8" rgb2="0.95 0.96 1"
+             width="256" height="256"/>
+    <texture name="checker" type="2d" builtin="checker" rgb1="0.78 0.78 0.74" rgb2="0.6 0.6 0.56"
+             width="256" height="256"/>
+    <material name="floor" texture="checker" texrepeat="5 5" texuniform="true"/>
+  </asset>
   <worldbody>
-    <geom name="floor" type="plane" size="0 0 1" contype="1" conaffinity="1"/>
+    <light directional="true" pos="0 0 5" dir="-0.3 -0.4 -1" castshadow="true"/>
+    <geom name="floor" type="plane" size="0 0 1" contype="1" conaffinity="1" material="floor"/>
     <body name="torso" pos="0 0 0.27">
       <freejoint name="root"/>
-      <geom name="torso" type="box" size="0.15 0.08 0.025" mass="2.0" contype="0" conaffinity="1"/>
+      <geom name="torso" type="box" size="0.15 0.08 0.025" mass="2.0" contype="0" conaffinity="1"
+            rgba="0.2 0.38 0.75 1"/>
       <body name="fl_thigh" pos="0.12 0.1 0">
         <joint name="fl_hip" range="-0.9 0.9"/>
         <geom type="capsule" fromto="0 0 0 0 0 -0.12" size="0.018" mass="0.15" contype="0"/>

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "apps/ite/commands.hpp"
+#include "apps/ite/mjcf_commands.hpp"
 #include "apps/ite/physics_option.hpp"
 #include "apps/ite/video.hpp"
 #include "ite/core/error.hpp"
@@ -41,6 +42,8 @@ struct RenderOptions {
   double duration_s{5.0};
   bool quiet{false};
   std::string physics{"ode"};
+  std::string robot{"hexapod"};
+  std::string robot_config;
 };
 
 }  // namespace
@@ -167,9 +170,10 @@ void run_render(const RenderOptions& opt) {
 void add_render_command(CLI::App& app) {
   auto opt = std::make_shared<RenderOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "render", "A video of a hexapod trial (offscreen: no display or GPU needed; ffmpeg)");
+      "render", "A video of a trial of the hexapod or of your MJCF robot (offscreen: no display or "
+                "GPU needed; ffmpeg)");
   cmd->add_flag("--reference", opt->reference, "the paper's reference tripod gait");
-  cmd->add_option("--params", opt->params, "36 numbers in [0, 1]");
+  cmd->add_option("--params", opt->params, "36 numbers in [0, 1] (an MJCF robot: 3 per signal group)");
   cmd->add_option("--map", opt->map, "a map directory: render one of its entries (--entry)");
   cmd->add_option("--entry", opt->entry, "entry index in the map (0-based, cell order)");
   cmd->add_option("--damage", opt->damages, "damage, as for ite eval (repeatable)");
@@ -184,7 +188,37 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("--duration", opt->duration_s, "trial length, s")->capture_default_str();
   add_physics_option(*cmd, opt->physics);
   cmd->add_flag("--quiet", opt->quiet, "no progress on stderr");
-  cmd->callback([opt] { run_render(*opt); });
+  cmd->add_option("--robot", opt->robot,
+                  "hexapod (default) or mjcf:FILE.xml (a legged robot of your own, drawn as its "
+                  "MJCF; --damage missing:BODY | unpowered:ACTUATOR; docs/mujoco.md)");
+  cmd->add_option("--robot-config", opt->robot_config,
+                  "with --robot mjcf:FILE.xml: its TOML robot config (default FILE.toml)");
+  cmd->callback([opt, cmd] {
+    if (is_mjcf_robot(opt->robot)) {
+      InapplicableFlags refused;
+      refused.check(opt->reference, "--reference");
+      refused.check(cmd->count("--variant") > 0, "--variant");
+      refused.check(cmd->count("--physics") > 0 && opt->physics != "mujoco", "--physics");
+      refused.throw_if_any("ite render --robot " + opt->robot,
+                           "an MJCF robot (MuJoCo runs its own trial: the robot config's)");
+      run_mjcf_render(MjcfRenderOptions{
+          .robot = opt->robot, .robot_config = opt->robot_config, .params = opt->params,
+          .map = opt->map, .entry = opt->entry, .damages = opt->damages,
+          .slope_deg = opt->slope_deg,
+          .duration_s = cmd->count("--duration") > 0 ? opt->duration_s : 0.0, .out = opt->out,
+          .width = opt->width, .height = opt->height, .fps = opt->fps, .quiet = opt->quiet});
+      return;
+    }
+    if (opt->robot != "hexapod") {
+      throw ConfigError(fmt::format("--robot '{}': ite render draws the hexapod or an MJCF robot "
+                                    "(mjcf:FILE.xml)",
+                                    opt->robot));
+    }
+    if (!opt->robot_config.empty()) {
+      throw ConfigError("--robot-config is for --robot mjcf:FILE.xml");
+    }
+    run_render(*opt);
+  });
 }
 
 }  // namespace ite::app

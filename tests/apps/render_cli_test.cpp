@@ -99,6 +99,58 @@ TEST(RenderCliTest, MujocoSimulatedTrialRendersToo) {
   fs::remove_all(dir);
 }
 
+#ifdef ITE_WITH_MUJOCO
+TEST(RenderCliTest, OwnMjcfRobotRendersTheTrialItIsEvaluatedOn) {
+  const fs::path dir = scratch("mjcf");
+  const fs::path out = dir / "quadruped.mp4";
+  const std::string robot = "--robot mjcf:" + std::string(ITE_SOURCE_DATA_DIR)
+                            + "/../examples/quadruped.xml";
+  const std::string map = std::string(ITE_SOURCE_DATA_DIR) + "/maps/quadruped_duty";
+  // the robot config's whole 5 s trial at 4 frames per second: frames at 0, 0.25, ..., 5 s
+  const CliRun r = run_cli("render " + robot + " --map " + map + " --entry 7 --damage "
+                           "missing:fl_thigh --fps 4 --width 64 --height 48 --quiet --out "
+                           + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(printed_frames(r.out), 21);
+  EXPECT_EQ(probe(out), "h264,64,48,21");
+  // the video shows the trial `ite eval` scores: the same distance
+  const CliRun csv = run_cli("map export --format csv " + map);
+  ASSERT_EQ(csv.exit_code, 0) << csv.err;
+  std::istringstream rows(csv.out);
+  std::string row;
+  for (int i = 0; i <= 8; ++i) {  // the header and entries 0..7
+    std::getline(rows, row);
+  }
+  std::vector<std::string> f;
+  std::istringstream fields(row);
+  for (std::string v; std::getline(fields, v, ',');) {
+    f.push_back(v);
+  }
+  ASSERT_EQ(f.size(), 3U + 4U + 24U) << row;  // cell, evaluation, fitness, 4 duty factors, genome
+  std::string params;
+  for (std::size_t k = 7; k < f.size(); ++k) {
+    params += f[k] + " ";
+  }
+  const CliRun eval = run_cli("eval " + robot + " --damage missing:fl_thigh --params \""
+                              + params + "\"");
+  ASSERT_EQ(eval.exit_code, 0) << eval.err;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.out, m, std::regex("the trial: (-?[0-9.]+) m"))) << r.out;
+  const std::string shown = m[1];
+  EXPECT_THAT(eval.out, HasSubstr(shown)) << "render: " << r.out << "eval: " << eval.out;
+  // flags of the hexapod's trial are refused by name
+  const CliRun bad = run_cli("render " + robot + " --reference --variant map --out "
+                             + (dir / "x.gif").string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("--reference, --variant do not apply to an MJCF robot"));
+  const CliRun wrong = run_cli("render " + robot + " --params \"0.5 0.5\" --out "
+                               + (dir / "x.gif").string());
+  EXPECT_EQ(wrong.exit_code, 2);
+  EXPECT_THAT(wrong.err, HasSubstr("2 numbers, expected 24"));
+  fs::remove_all(dir);
+}
+#endif
+
 TEST(RenderCliTest, BadInputsGiveClearErrors) {
   const fs::path dir = scratch("errors");
   CliRun r = run_cli("render --reference --out " + (dir / "gait.avi").string());

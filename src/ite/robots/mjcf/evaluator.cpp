@@ -10,7 +10,8 @@ namespace ite::robots::mjcf {
 MjcfEvaluator::MjcfEvaluator(const sim::mujoco::MjcfRobot& robot)
     : robot_(robot), runner_(robot), signals_(robot.config().signals.size()) {}
 
-sim::mujoco::MjcfTrial MjcfEvaluator::run(std::span<const double> genome) {
+sim::mujoco::MjcfTrial MjcfEvaluator::run(std::span<const double> genome,
+                                          std::vector<double>* qpos_trace) {
   ITE_CHECK(static_cast<int>(genome.size()) == genome_dim(),
             fmt::format("MjcfEvaluator::run: {} values, expected {} (3 per signal group)",
                         genome.size(), genome_dim()));
@@ -18,7 +19,7 @@ sim::mujoco::MjcfTrial MjcfEvaluator::run(std::span<const double> genome) {
     // the paper's signal (validates the values): the same 100-sample period as the hexapod's
     signals_[g] = hexapod::make_signal(genome[3 * g], genome[3 * g + 1], genome[3 * g + 2]);
   }
-  return runner_.run(signals_);
+  return runner_.run(signals_, qpos_trace);
 }
 
 qd::Evaluation MjcfEvaluator::evaluate(std::span<const double> genome) {

@@ -18,7 +18,9 @@ class MjcfEvaluator final : public qd::Evaluator {
   explicit MjcfEvaluator(const sim::mujoco::MjcfRobot& robot);
 
   /// @throws std::invalid_argument on a wrong count or a value outside [0, 1]
-  [[nodiscard]] sim::mujoco::MjcfTrial run(std::span<const double> genome);
+  /// @param qpos_trace as MjcfTrialRunner::run's
+  [[nodiscard]] sim::mujoco::MjcfTrial run(std::span<const double> genome,
+                                           std::vector<double>* qpos_trace = nullptr);
 
   [[nodiscard]] qd::Evaluation evaluate(std::span<const double> genome) override;
 

@@ -93,6 +93,10 @@ std::shared_ptr<const CompiledModel> damaged_copy(const CompiledModel& original,
     if (gone[static_cast<std::size_t>(m->geom_bodyid[g])] != 0) {
       m->geom_contype[g] = 0;
       m->geom_conaffinity[g] = 0;
+      // nor is drawn (ite render): group 5 is hidden by MuJoCo's default visual options
+      m->geom_group[g] = 5;
+      m->geom_matid[g] = -1;
+      m->geom_rgba[4 * g + 3] = 0.0F;
     }
   }
   for (int a = 0; a < m->nu; ++a) {
@@ -254,7 +258,9 @@ bool MjcfTrialRunner::step_ok(std::string& why) {
   return true;
 }
 
-MjcfTrial MjcfTrialRunner::run(std::span<const Signal> signals) {
+int MjcfRobot::num_qpos() const { return model_->get()->nq; }
+
+MjcfTrial MjcfTrialRunner::run(std::span<const Signal> signals, std::vector<double>* qpos_trace) {
   const MjcfRobotConfig& c = robot_.config();
   ITE_CHECK(signals.size() == c.signals.size(),
             fmt::format("MjcfTrialRunner::run: {} signals, expected {} (one per signal group)",
@@ -268,6 +274,12 @@ MjcfTrial MjcfTrialRunner::run(std::span<const Signal> signals) {
   const std::size_t num_feet = robot_.foot_geoms().size();
   std::vector<int> touching(num_feet, 0);
   MjcfTrial trial;
+  const auto record = [&] {
+    if (qpos_trace != nullptr) {
+      qpos_trace->insert(qpos_trace->end(), data_->qpos, data_->qpos + m->nq);
+    }
+  };
+  record();
   for (long k = 0; k < num_steps; ++k) {
     const double t = static_cast<double>(k) * c.control_dt_s;
     const auto index = static_cast<std::size_t>(static_cast<long>(std::floor(100.0 * t)) % 100);
@@ -299,6 +311,7 @@ MjcfTrial MjcfTrialRunner::run(std::span<const Signal> signals) {
         }
       }
     }
+    record();
   }
   mj_kinematics(m, data_);
   const mjtNum* end = data_->xpos + 3 * robot_.base_body();

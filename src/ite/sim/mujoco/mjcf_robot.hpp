@@ -92,6 +92,9 @@ class MjcfRobot {
 
   [[nodiscard]] int substeps() const { return substeps_; }
 
+  /// the model's nq: the size of one configuration in a trial's qpos trace
+  [[nodiscard]] int num_qpos() const;
+
  private:
   MjcfRobotConfig config_;
   std::shared_ptr<const CompiledModel> model_;
@@ -120,8 +123,11 @@ class MjcfTrialRunner {
 
   /// @param signals one per signal group, values in [-1, 1] (robots/mjcf makes them from the
   ///        genome with the paper's smoothed square waves)
+  /// @param qpos_trace if not null, receives the robot's configuration (nq values each) at the
+  ///        start and after every control step, one after another: what `ite render` draws
   /// @throws std::invalid_argument on a wrong count
-  [[nodiscard]] MjcfTrial run(std::span<const Signal> signals);
+  [[nodiscard]] MjcfTrial run(std::span<const Signal> signals,
+                              std::vector<double>* qpos_trace = nullptr);
 
  private:
   [[nodiscard]] bool step_ok(std::string& why);

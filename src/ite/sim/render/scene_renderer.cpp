@@ -3,6 +3,7 @@
 #include <GL/osmesa.h>
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -91,7 +92,10 @@ std::string scene_mjcf(const RobotModel& model, const WorldConfig& world,
   return x;
 }
 
-struct SceneRenderer::Impl {
+namespace {
+
+/// An offscreen OSMesa context with MuJoCo's renderer for one model, which it owns.
+struct Offscreen {
   OSMesaContext gl{nullptr};
   std::vector<std::uint8_t> gl_buffer;  // OSMesa's default framebuffer (unused: we draw offscreen)
   mjModel* m{nullptr};
@@ -102,8 +106,15 @@ struct SceneRenderer::Impl {
   mjrContext context{};
   bool context_made{false};
   bool scene_made{false};
+  RenderConfig config;
 
-  ~Impl() {
+  Offscreen() = default;
+  Offscreen(const Offscreen&) = delete;
+  Offscreen& operator=(const Offscreen&) = delete;
+  Offscreen(Offscreen&&) = delete;
+  Offscreen& operator=(Offscreen&&) = delete;
+
+  ~Offscreen() {
     if (gl != nullptr) {
       OSMesaMakeCurrent(gl, gl_buffer.data(), GL_UNSIGNED_BYTE, 1, 1);
     }
@@ -124,28 +135,95 @@ struct SceneRenderer::Impl {
     }
   }
 
-  void make_current(int width, int height) {
-    if (OSMesaMakeCurrent(gl, gl_buffer.data(), GL_UNSIGNED_BYTE, width, height) == 0) {
+  void make_current() {
+    if (OSMesaMakeCurrent(gl, gl_buffer.data(), GL_UNSIGNED_BYTE, config.width, config.height)
+        == 0) {
       throw SimError("OSMesaMakeCurrent failed: cannot use the offscreen OpenGL context");
     }
   }
+
+  /// Creates the OpenGL context (call first; the model's renderer needs it current).
+  void make_gl(const RenderConfig& c) {
+    c.validate();
+    config = c;
+    gl = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
+    if (gl == nullptr) {
+      throw SimError("OSMesaCreateContextExt failed: no offscreen OpenGL context (is Mesa's "
+                     "libosmesa6 installed?)");
+    }
+    gl_buffer.assign(static_cast<std::size_t>(config.width)
+                         * static_cast<std::size_t>(config.height) * 4U,
+                     0);
+    make_current();
+  }
+
+  /// Takes `model` (owned from here on) and makes its scene and renderer.
+  void open(mjModel* model) {
+    m = model;
+    // the offscreen buffer must hold the image, whatever the model's <visual> asks
+    m->vis.global.offwidth = std::max(m->vis.global.offwidth, config.width);
+    m->vis.global.offheight = std::max(m->vis.global.offheight, config.height);
+    d = mj_makeData(m);
+    mj_forward(m, d);
+    mjv_defaultScene(&scene);
+    mjv_defaultCamera(&camera);
+    mjv_defaultOption(&option);
+    mjr_defaultContext(&context);
+    mjv_makeScene(m, &scene, 2000);
+    scene_made = true;
+    mjr_makeContext(m, &context, mjFONTSCALE_100);
+    context_made = true;
+    mjr_setBuffer(mjFB_OFFSCREEN, &context);
+    if (context.offWidth < config.width || context.offHeight < config.height) {
+      throw SimError(fmt::format("MuJoCo's offscreen buffer is {} x {}, smaller than {} x {}",
+                                 context.offWidth, context.offHeight, config.width,
+                                 config.height));
+    }
+    camera.type = mjCAMERA_FREE;
+    camera.distance = config.camera_distance_m;
+    camera.azimuth = config.camera_azimuth_deg;
+    camera.elevation = config.camera_elevation_deg;
+  }
+
+  /// Draws the model as `d` holds it (positions computed), the camera looking at `look_at`.
+  Image draw(const Eigen::Vector3d& look_at, const std::string& caption) {
+    for (int k = 0; k < 3; ++k) {
+      camera.lookat[k] = look_at[k];
+    }
+    mjv_updateScene(m, d, &option, nullptr, &camera, mjCAT_ALL, &scene);
+    const mjrRect viewport{0, 0, config.width, config.height};
+    mjr_render(viewport, &scene, &context);
+    if (!caption.empty()) {
+      mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, viewport, caption.c_str(), nullptr, &context);
+    }
+    Image img;
+    img.width = config.width;
+    img.height = config.height;
+    const auto row = static_cast<std::size_t>(config.width) * 3U;
+    std::vector<std::uint8_t> bottom_up(row * static_cast<std::size_t>(config.height));
+    mjr_readPixels(bottom_up.data(), nullptr, viewport, &context);
+    img.rgb.resize(bottom_up.size());
+    for (std::size_t y = 0; y < static_cast<std::size_t>(config.height); ++y) {
+      std::memcpy(img.rgb.data() + y * row,
+                  bottom_up.data() + (static_cast<std::size_t>(config.height) - 1 - y) * row,
+                  row);
+    }
+    return img;
+  }
+};
+
+}  // namespace
+
+struct SceneRenderer::Impl {
+  Offscreen view;
 };
 
 SceneRenderer::SceneRenderer(const RobotModel& model, const WorldConfig& world,
                              const RenderConfig& config)
     : config_(config), mjcf_(scene_mjcf(model, world, config)),
       num_bodies_(model.bodies.size()), impl_(std::make_unique<Impl>()) {
-  Impl& s = *impl_;
-  s.gl = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
-  if (s.gl == nullptr) {
-    throw SimError("OSMesaCreateContextExt failed: no offscreen OpenGL context (is Mesa's "
-                   "libosmesa6 installed?)");
-  }
-  s.gl_buffer.assign(static_cast<std::size_t>(config_.width) *
-                         static_cast<std::size_t>(config_.height) * 4U,
-                     0);
-  s.make_current(config_.width, config_.height);
-
+  Offscreen& s = impl_->view;
+  s.make_gl(config_);
   // the scene through MuJoCo's virtual file system: nothing on disk
   mjVFS vfs;
   mj_defaultVFS(&vfs);
@@ -157,31 +235,12 @@ SceneRenderer::SceneRenderer(const RobotModel& model, const WorldConfig& world,
   const int file = mj_findFileVFS(&vfs, name);
   std::memcpy(vfs.filedata[file], mjcf_.data(), mjcf_.size());
   std::array<char, 1024> error{};
-  s.m = mj_loadXML(name, &vfs, error.data(), static_cast<int>(error.size()));
+  mjModel* m = mj_loadXML(name, &vfs, error.data(), static_cast<int>(error.size()));
   mj_deleteVFS(&vfs);
-  if (s.m == nullptr) {
+  if (m == nullptr) {
     throw SimError(fmt::format("MuJoCo cannot load the render scene: {}", error.data()));
   }
-  s.d = mj_makeData(s.m);
-  mj_forward(s.m, s.d);
-  mjv_defaultScene(&s.scene);
-  mjv_defaultCamera(&s.camera);
-  mjv_defaultOption(&s.option);
-  mjr_defaultContext(&s.context);
-  mjv_makeScene(s.m, &s.scene, 2000);
-  s.scene_made = true;
-  mjr_makeContext(s.m, &s.context, mjFONTSCALE_100);
-  s.context_made = true;
-  mjr_setBuffer(mjFB_OFFSCREEN, &s.context);
-  if (s.context.offWidth < config_.width || s.context.offHeight < config_.height) {
-    throw SimError(fmt::format("MuJoCo's offscreen buffer is {} x {}, smaller than {} x {}",
-                               s.context.offWidth, s.context.offHeight, config_.width,
-                               config_.height));
-  }
-  s.camera.type = mjCAMERA_FREE;
-  s.camera.distance = config_.camera_distance_m;
-  s.camera.azimuth = config_.camera_azimuth_deg;
-  s.camera.elevation = config_.camera_elevation_deg;
+  s.open(m);
 }
 
 SceneRenderer::~SceneRenderer() = default;
@@ -195,8 +254,8 @@ Image SceneRenderer::render(std::span<const BodyPose> poses, const Eigen::Vector
   if (!look_at.allFinite()) {
     throw std::invalid_argument("SceneRenderer::render: the camera target is not finite");
   }
-  Impl& s = *impl_;
-  s.make_current(config_.width, config_.height);
+  Offscreen& s = impl_->view;
+  s.make_current();
   for (std::size_t i = 0; i < poses.size(); ++i) {
     const BodyPose& p = poses[i];
     if (!p.position_m.allFinite() || !p.orientation.coeffs().allFinite()) {
@@ -215,27 +274,70 @@ Image SceneRenderer::render(std::span<const BodyPose> poses, const Eigen::Vector
     quat[3] = q.z();
   }
   mj_forward(s.m, s.d);
-  for (int k = 0; k < 3; ++k) {
-    s.camera.lookat[k] = look_at[k];
+  return s.draw(look_at, caption);
+}
+
+struct ModelRenderer::Impl {
+  Offscreen view;
+};
+
+ModelRenderer::ModelRenderer(const mjModel_* model, const RenderConfig& config)
+    : config_(config), impl_(std::make_unique<Impl>()) {
+  if (model == nullptr) {
+    throw std::invalid_argument("ModelRenderer: no model");
   }
-  mjv_updateScene(s.m, s.d, &s.option, nullptr, &s.camera, mjCAT_ALL, &s.scene);
-  const mjrRect viewport{0, 0, config_.width, config_.height};
-  mjr_render(viewport, &s.scene, &s.context);
-  if (!caption.empty()) {
-    mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, viewport, caption.c_str(), nullptr, &s.context);
+  Offscreen& s = impl_->view;
+  s.make_gl(config_);
+  mjModel* copy = mj_copyModel(nullptr, model);
+  if (copy == nullptr) {
+    throw SimError("MuJoCo could not copy the model to render");
   }
-  Image img;
-  img.width = config_.width;
-  img.height = config_.height;
-  const auto row = static_cast<std::size_t>(config_.width) * 3U;
-  std::vector<std::uint8_t> bottom_up(row * static_cast<std::size_t>(config_.height));
-  mjr_readPixels(bottom_up.data(), nullptr, viewport, &s.context);
-  img.rgb.resize(bottom_up.size());
-  for (std::size_t y = 0; y < static_cast<std::size_t>(config_.height); ++y) {
-    std::memcpy(img.rgb.data() + y * row,
-                bottom_up.data() + (static_cast<std::size_t>(config_.height) - 1 - y) * row, row);
+  if (copy->nlight == 0) {
+    // a model without lights has only MuJoCo's dim default headlight: brighten it
+    for (int k = 0; k < 3; ++k) {
+      copy->vis.headlight.ambient[k] = std::max(copy->vis.headlight.ambient[k], 0.35F);
+      copy->vis.headlight.diffuse[k] = std::max(copy->vis.headlight.diffuse[k], 0.6F);
+    }
   }
-  return img;
+  s.open(copy);
+  num_qpos_ = static_cast<std::size_t>(copy->nq);
+}
+
+ModelRenderer::~ModelRenderer() = default;
+
+Image ModelRenderer::render(std::span<const double> qpos, const Eigen::Vector3d& look_at,
+                            const std::string& caption) {
+  if (qpos.size() != num_qpos_) {
+    throw std::invalid_argument(fmt::format("ModelRenderer::render: {} qpos values, the model "
+                                            "has nq = {}",
+                                            qpos.size(), num_qpos_));
+  }
+  if (!look_at.allFinite()) {
+    throw std::invalid_argument("ModelRenderer::render: the camera target is not finite");
+  }
+  for (std::size_t i = 0; i < qpos.size(); ++i) {
+    if (!std::isfinite(qpos[i])) {
+      throw std::invalid_argument(fmt::format("ModelRenderer::render: qpos[{}] is not finite", i));
+    }
+  }
+  Offscreen& s = impl_->view;
+  s.make_current();
+  std::copy(qpos.begin(), qpos.end(), s.d->qpos);
+  mj_forward(s.m, s.d);  // positions, and the lights and cameras that follow bodies
+  return s.draw(look_at, caption);
+}
+
+Eigen::Vector3d ModelRenderer::body_position(std::span<const double> qpos, int body) {
+  Offscreen& s = impl_->view;
+  if (qpos.size() != num_qpos_ || body < 0 || body >= s.m->nbody) {
+    throw std::invalid_argument(fmt::format("ModelRenderer::body_position: {} qpos values (nq = "
+                                            "{}), body {} of {}",
+                                            qpos.size(), num_qpos_, body, s.m->nbody));
+  }
+  std::copy(qpos.begin(), qpos.end(), s.d->qpos);
+  mj_kinematics(s.m, s.d);
+  const mjtNum* x = s.d->xpos + 3 * body;
+  return {x[0], x[1], x[2]};
 }
 
 }  // namespace ite::sim::render

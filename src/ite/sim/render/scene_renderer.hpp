@@ -12,6 +12,8 @@
 #include "ite/sim/plant.hpp"
 #include "ite/sim/robot_model.hpp"
 
+struct mjModel_;
+
 namespace ite::sim::render {
 
 /// Image size and camera. The camera follows a point (the robot's base) from a fixed direction.
@@ -74,6 +76,40 @@ class SceneRenderer {
   RenderConfig config_;
   std::string mjcf_;
   std::size_t num_bodies_{0};
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Draws a MuJoCo model as it is (a user's MJCF robot with its own geoms, materials, lights and
+/// floor) in given configurations, offscreen as SceneRenderer. Geoms in group 5 (hidden by
+/// MuJoCo's default visual options) are not drawn: the ghosts of removed bodies. One renderer per
+/// thread.
+class ModelRenderer {
+ public:
+  /// @param model copied: the renderer does not keep it
+  /// @throws ite::ConfigError for a bad config; ite::SimError when no offscreen OpenGL context
+  ///         can be made
+  ModelRenderer(const mjModel_* model, const RenderConfig& config);
+  ~ModelRenderer();
+  ModelRenderer(const ModelRenderer&) = delete;
+  ModelRenderer& operator=(const ModelRenderer&) = delete;
+  ModelRenderer(ModelRenderer&&) = delete;
+  ModelRenderer& operator=(ModelRenderer&&) = delete;
+
+  /// Renders the model at `qpos` (nq values) with the camera looking at `look_at`.
+  /// @throws std::invalid_argument on a wrong count or a non-finite value
+  [[nodiscard]] Image render(std::span<const double> qpos, const Eigen::Vector3d& look_at,
+                             const std::string& caption = {});
+
+  /// The world position of body `body` at `qpos` (for a camera that follows the robot).
+  /// @throws std::invalid_argument on a wrong count or body index
+  [[nodiscard]] Eigen::Vector3d body_position(std::span<const double> qpos, int body);
+
+  [[nodiscard]] std::size_t num_qpos() const { return num_qpos_; }
+
+ private:
+  struct Impl;
+  RenderConfig config_;
+  std::size_t num_qpos_{0};
   std::unique_ptr<Impl> impl_;
 };
 
