@@ -19,10 +19,7 @@
 
 #include "ite/core/error.hpp"
 #ifdef ITE_WITH_MUJOCO
-#include "ite/adapt/mboa.hpp"
-#include "ite/adapt/repertoire.hpp"
 #include "ite/core/parallel.hpp"
-#include "ite/core/rng.hpp"
 #include "ite/core/version.hpp"
 #include "ite/io/map_io.hpp"
 #include "ite/qd/map_elites.hpp"
@@ -365,35 +362,41 @@ void run_mjcf_map(const MjcfMapOptions& opt, Distributed& dist) {
   drive_map(std::move(setup), dist, pool_evaluate(pool), map_stop_flag());
 }
 
+namespace {
+
+/// @throws ite::ConfigError if the map's controllers are not `config`'s (3 per signal group)
+void check_map_genomes(const io::MapFile& map, const std::string& map_path,
+                       const sim::mujoco::MjcfRobotConfig& config) {
+  if (static_cast<int>(map.genome_dim) != config.genome_dim()) {
+    throw ConfigError(fmt::format("--map {}: {} parameters per controller, the robot's config "
+                                  "has {} (3 per signal group)",
+                                  map_path, map.genome_dim, config.genome_dim()));
+  }
+}
+
+}  // namespace
+
 struct MjcfAdaptRobot::Impl {
-  std::string robot;
   std::string condition;
   sim::mujoco::MjcfRobot damaged;
   mj::MjcfEvaluator evaluator;
 
-  Impl(std::string robot_flag, const sim::mujoco::MjcfRobotConfig& config)
-      : robot(std::move(robot_flag)),
-        condition(damage_description(config)),
-        damaged(config),
-        evaluator(damaged) {}
+  explicit Impl(const sim::mujoco::MjcfRobotConfig& config)
+      : condition(damage_description(config)), damaged(config), evaluator(damaged) {}
 };
 
 MjcfAdaptRobot::MjcfAdaptRobot(const std::string& robot, const std::string& robot_config,
                                const std::vector<std::string>& damages, double slope_deg) {
   sim::mujoco::MjcfRobotConfig config = robot_config_of(robot, robot_config);
   apply_damages(config, damages, slope_deg);
-  impl_ = std::make_unique<Impl>(robot, config);
+  impl_ = std::make_unique<Impl>(config);
 }
 
 MjcfAdaptRobot::~MjcfAdaptRobot() = default;
 
 void MjcfAdaptRobot::check_map(const io::MapFile& map, const std::string& map_path) const {
   const sim::mujoco::MjcfRobotConfig& config = impl_->damaged.config();
-  if (static_cast<int>(map.genome_dim) != config.genome_dim()) {
-    throw ConfigError(fmt::format("--map {}: {} parameters per controller, the robot's config "
-                                  "has {} (3 per signal group)",
-                                  map_path, map.genome_dim, config.genome_dim()));
-  }
+  check_map_genomes(map, map_path, config);
   if (!map.elites.empty()
       && static_cast<int>(map.elites.front().descriptor.size()) != config.num_feet()) {
     throw ConfigError(fmt::format("--map {}: descriptors of {} values, the robot's config has {} "
@@ -437,11 +440,7 @@ void run_mjcf_render(const MjcfRenderOptions& opt) {
     what = "--params";
   } else {
     const io::MapFile map = io::read_map(opt.map);
-    if (static_cast<int>(map.genome_dim) != dim) {
-      throw ConfigError(fmt::format("--map {}: {} parameters per controller, the robot's config "
-                                    "has {} (3 per signal group)",
-                                    opt.map, map.genome_dim, dim));
-    }
+    check_map_genomes(map, opt.map, robot.config());
     if (opt.entry < 0 || static_cast<std::size_t>(opt.entry) >= map.elites.size()) {
       throw ConfigError(fmt::format("--entry {}: expected an entry index of {} in 0..{}",
                                     opt.entry, opt.map, map.elites.size() - 1));
