@@ -176,6 +176,7 @@ void run_external(const AdaptOptions& opt, const adapt::Repertoire& repertoire, 
 /// robot, damaged; one call runs one trial.
 struct SimulatedRobot {
   std::string description;  ///< for the header line
+  std::string condition;    ///< the damage (and slope), as `--json` reports it
   std::function<SimulatedTrial(std::span<const double>)> run;
   std::optional<double> reference;  ///< the hexapod's reference gait's performance here
 };
@@ -258,7 +259,8 @@ void run_adapt(const AdaptOptions& options) {
   sim::WorldConfig world;
   std::unique_ptr<hx::HexapodEvaluator> hexapod;
   if (mjcf) {
-    robot.description = fmt::format("{} ({})", opt.robot, own->condition());
+    robot.condition = own->condition();
+    robot.description = fmt::format("{} ({})", opt.robot, robot.condition);
     robot.run = [&own](std::span<const double> genome) { return own->run(genome); };
   } else {
     // the damaged robot, simulated as in the 2015 adaptation experiments
@@ -277,7 +279,8 @@ void run_adapt(const AdaptOptions& options) {
     config.variant = hx::EvalConfig::Variant::kAdaptation;
     config = config.for_physics(physics.physics);
     hexapod = std::make_unique<hx::HexapodEvaluator>(*model, world, config, physics.factory());
-    robot.description = fmt::format("the hexapod ({}, slope {} deg)", damage.to_string(),
+    robot.condition = damage.to_string();
+    robot.description = fmt::format("the hexapod ({}, slope {} deg)", robot.condition,
                                     opt.slope_deg);
     robot.reference = hexapod->run(hx::reference_gait()).fitness_m;
     robot.run = [&hexapod](std::span<const double> genome) {
@@ -364,7 +367,7 @@ void run_adapt(const AdaptOptions& options) {
       j["reference_performance"] = *robot.reference;
     }
     j["map_best_performance"] = map_best.fitness;
-    j["damage"] = mjcf ? own->condition() : hx::parse_damages(opt.damages).to_string();
+    j["damage"] = robot.condition;
     j["slope_deg"] = opt.slope_deg;
     j["noise"] = opt.noise;
     j["seed"] = opt.seed;
