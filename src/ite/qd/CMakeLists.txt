@@ -1,5 +1,6 @@
 add_library(ite_qd
   archive.cpp
+  cma_es.cpp
   cvt.cpp
   emitter.cpp
   grid.cpp
@@ -8,6 +9,7 @@ add_library(ite_qd
   map_elites.cpp
   polynomial_emitter.cpp
   sampled_emitter.cpp
+  state_text.cpp
   stats.cpp)
 add_library(ite::qd ALIAS ite_qd)
 target_link_libraries(ite_qd PUBLIC ite::core Threads::Threads PRIVATE ite_warnings)
