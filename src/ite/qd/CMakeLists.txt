@@ -1,14 +1,17 @@
 add_library(ite_qd
   archive.cpp
   cma_es.cpp
+  cma_me_emitter.cpp
   cvt.cpp
   emitter.cpp
   grid.cpp
   iso_line_emitter.cpp
   kd_tree.cpp
   map_elites.cpp
+  multi_emitter.cpp
   polynomial_emitter.cpp
   sampled_emitter.cpp
+  selection.cpp
   state_text.cpp
   stats.cpp)
 add_library(ite::qd ALIAS ite_qd)

@@ -6,6 +6,12 @@
 
 namespace ite::qd {
 
+void Emitter::restore_state(const std::string& text) {
+  ITE_CHECK(text.empty(), "Emitter::restore_state: this emitter has no state, got "
+                              + std::to_string(text.size())
+                              + " characters (a checkpoint of another emitter?)");
+}
+
 void check_parent_archive(const Archive& archive, std::size_t genome_dim, const char* where) {
   ITE_CHECK(archive.num_elites() > 0, std::string(where) + ": the archive is empty, expected "
                                           "at least one elite to draw parents from");

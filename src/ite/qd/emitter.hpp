@@ -2,6 +2,9 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
 #include <vector>
 
 #include "ite/core/rng.hpp"
@@ -9,12 +12,30 @@
 
 namespace ite::qd {
 
+/// What became of one offspring, for `Emitter::tell_results` (adaptive emitters: CMA-ME ranks
+/// by improvement, curiosity credits the parent).
+struct TellInfo {
+  AddStatus status{AddStatus::kNotAdded};  ///< what `Archive::add` returned
+  bool valid{false};                       ///< false: the evaluation failed (not offered)
+  double fitness{0.0};                     ///< the evaluation's fitness (when valid)
+  /// the fitness of the cell's elite just before this offspring was offered (nullopt: the cell
+  /// was empty, or the evaluation was invalid or had no cell)
+  std::optional<double> previous_fitness;
+  std::optional<std::int64_t> cell_index;  ///< the offspring's cell (nullopt: none)
+
+  friend bool operator==(const TellInfo&, const TellInfo&) = default;
+};
+
 /// Produces offspring from an archive (the variation operator of MAP-Elites). An open set, hence
 /// a virtual interface. Every random draw comes from the `Rng` passed in (MapElites' own), on
-/// the caller's thread, so the offspring depend only on the archive and the generator state.
+/// the caller's thread, so the offspring depend only on the archive, the generator state and
+/// the emitter's own state.
 ///
-/// Emitters are assumed stateless (as all of ite's are): a MapElites checkpoint does not save
-/// emitter state. An adaptive emitter would have to extend the checkpoint.
+/// Adaptive emitters (CMA-ME, the multi-emitter scheduler, curiosity selection) have state
+/// between generations: `state()` gives it as text and `restore_state()` puts it back, and
+/// MapElites keeps it in its checkpoint (`MapElitesState::emitter_state`). The state must be
+/// taken between a `tell` and the next `ask`; an emitter told about a batch it did not ask
+/// (MapElites' random initialisation) ignores it.
 class Emitter {
  public:
   Emitter() = default;
@@ -49,6 +70,28 @@ class Emitter {
     (void)genomes;
     (void)statuses;
   }
+
+  /// The richer feedback MapElites gives after each batch (fitness, the cell's previous elite).
+  /// Default: `tell(genomes, statuses)`, so emitters written against `tell` keep working.
+  /// @param genomes the offspring, as evaluated
+  /// @param results one per genome, in batch order
+  virtual void tell_results(const std::vector<std::vector<double>>& genomes,
+                            std::span<const TellInfo> results) {
+    std::vector<AddStatus> statuses;
+    statuses.reserve(results.size());
+    for (const TellInfo& r : results) {
+      statuses.push_back(r.status);
+    }
+    tell(genomes, statuses);
+  }
+
+  /// @returns the emitter's state between generations as text ("" for stateless emitters)
+  [[nodiscard]] virtual std::string state() const { return {}; }
+
+  /// Puts back a `state()` of an emitter built with the same config. All or nothing.
+  /// @throws std::invalid_argument when the text is not such a state (stateless emitters accept
+  ///         only "")
+  virtual void restore_state(const std::string& text);
 };
 
 /// Uniform parent selection for one batch: the same draws and the same parents as calling

@@ -24,9 +24,8 @@ void IsoLineEmitterConfig::validate() const {
   }
 }
 
-IsoLineEmitter::IsoLineEmitter(IsoLineEmitterConfig config) : config_(config) {
-  config_.validate();
-}
+IsoLineEmitter::IsoLineEmitter(IsoLineEmitterConfig config)
+    : config_((config.validate(), config)), selection_(config_.selector) {}
 
 std::vector<double> IsoLineEmitter::random_genome(Rng& rng) const {
   std::vector<double> genome(config_.genome_dim);
@@ -58,13 +57,21 @@ std::vector<std::vector<double>> IsoLineEmitter::ask(const Archive& archive,
   check_parent_archive(archive, config_.genome_dim, "IsoLineEmitter::ask");
   std::vector<std::vector<double>> offspring;
   offspring.reserve(batch_size);
-  const ParentSampler parents(archive);
+  selection_.begin(archive);
   for (std::size_t i = 0; i < batch_size; ++i) {
-    const Elite& first = parents.sample(rng);
-    const Elite& second = parents.sample(rng);
+    // curiosity credits the first parent, x_i
+    const Elite& first = selection_.pick(rng);
+    selection_.credit_last_pick();
+    const Elite& second = selection_.pick(rng);
     offspring.push_back(vary(first.genome, second.genome, rng));
   }
   return offspring;
+}
+
+void IsoLineEmitter::tell_results(const std::vector<std::vector<double>>& genomes,
+                                 std::span<const TellInfo> results) {
+  (void)genomes;
+  selection_.tell(results);
 }
 
 }  // namespace ite::qd

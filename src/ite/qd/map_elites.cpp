@@ -88,21 +88,32 @@ std::vector<AddStatus> MapElites::tell(const Batch& batch,
   GenerationStats row;
   row.batch_size = batch.genomes.size();
   std::vector<AddStatus> statuses(batch.genomes.size(), AddStatus::kNotAdded);
+  std::vector<TellInfo> results(batch.genomes.size());
   for (std::size_t i = 0; i < batch.genomes.size(); ++i) {
     const Evaluation& e = evaluations[i];
     if (!e.valid) {
       ++row.num_invalid;
       continue;
     }
+    TellInfo& info = results[i];
+    info.valid = true;
+    info.fitness = e.fitness;
+    info.cell_index = archive_.index_of(e.descriptor);
+    if (info.cell_index) {
+      if (const Elite* previous = archive_.elite(*info.cell_index)) {
+        info.previous_fitness = previous->fitness;
+      }
+    }
     statuses[i] =
         archive_.add(batch.genomes[i], e.fitness, e.descriptor, batch.first_evaluation_index + i);
+    info.status = statuses[i];
     row.num_new += static_cast<std::uint64_t>(statuses[i] == AddStatus::kNew);
     row.num_improved += static_cast<std::uint64_t>(statuses[i] == AddStatus::kImproved);
   }
   outstanding_.reset();
   num_evaluations_ += batch.genomes.size();
   ++num_generations_;
-  emitter_->tell(batch.genomes, statuses);
+  emitter_->tell_results(batch.genomes, results);
   row.generation = num_generations_;
   row.num_evaluations = num_evaluations_;
   row.archive = archive_.stats(/*with_median=*/false);
@@ -139,6 +150,7 @@ MapElitesState MapElites::state() const {
   s.rng_state = rng_.state();
   s.num_evaluations = num_evaluations_;
   s.num_generations = num_generations_;
+  s.emitter_state = emitter_->state();
   return s;
 }
 
@@ -150,6 +162,7 @@ void MapElites::restore_state(const MapElitesState& state) {
   }
   Rng rng(0);
   rng.set_state(state.rng_state);
+  emitter_->restore_state(state.emitter_state);
   archive_ = std::move(archive);
   rng_ = rng;
   num_evaluations_ = state.num_evaluations;

@@ -52,6 +52,9 @@ struct MapElitesState {
   std::string rng_state;             ///< `Rng::state()` of MapElites' generator
   std::uint64_t num_evaluations{0};  ///< evaluations told (= the next evaluation index)
   std::uint64_t num_generations{0};  ///< batches told
+  /// `Emitter::state()` ("" for stateless emitters, as in checkpoints written before emitters
+  /// had state)
+  std::string emitter_state;
 
   friend bool operator==(const MapElitesState&, const MapElitesState&) = default;
 };
@@ -87,7 +90,8 @@ class MapElites {
 
   /// Inserts the evaluations of the outstanding batch, in batch order. An evaluation with
   /// valid == false is counted but not inserted (status kNotAdded). Appends a row to `history()`
-  /// and passes the statuses to the emitter.
+  /// and passes each offspring's `TellInfo` (status, fitness, the cell's previous elite
+  /// fitness) to the emitter's `tell_results`.
   /// @param batch the batch returned by the last `ask()`
   /// @param evaluations one per genome, in batch order
   /// @returns the status of each genome
@@ -130,15 +134,17 @@ class MapElites {
   /// @returns one row per generation told by this object (not restored by `restore_state()`)
   [[nodiscard]] const std::vector<GenerationStats>& history() const { return history_; }
 
-  /// @returns the checkpoint: elites, generator state and counters
+  /// @returns the checkpoint: elites, generator state, counters and the emitter's state
   /// @throws std::invalid_argument when a batch is outstanding
   [[nodiscard]] MapElitesState state() const;
 
-  /// Replaces the archive, generator state and counters by a checkpoint's; the history is
-  /// cleared. All or nothing: on failure the object is unchanged.
+  /// Replaces the archive, generator state, counters and the emitter's state by a checkpoint's;
+  /// the history is cleared. All or nothing: on failure the object is unchanged (the emitter's
+  /// `restore_state` is all or nothing too, and runs last).
   /// @param state from `state()` of a run with the same config, cells and emitter
   /// @throws std::invalid_argument when a batch is outstanding, the generator state is
-  ///         malformed or an elite does not fit the cells (see `Archive::restore`)
+  ///         malformed, an elite does not fit the cells (see `Archive::restore`) or the
+  ///         emitter rejects its state
   void restore_state(const MapElitesState& state);
 
  private:

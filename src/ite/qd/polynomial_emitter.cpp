@@ -25,9 +25,7 @@ void PolynomialEmitterConfig::validate() const {
 }
 
 PolynomialMutationEmitter::PolynomialMutationEmitter(PolynomialEmitterConfig config)
-    : config_(config) {
-  config_.validate();
-}
+    : config_((config.validate(), config)), selection_(config_.selector) {}
 
 std::vector<double> PolynomialMutationEmitter::random_genome(Rng& rng) const {
   std::vector<double> genome(config_.genome_dim);
@@ -70,11 +68,19 @@ std::vector<std::vector<double>> PolynomialMutationEmitter::ask(const Archive& a
   check_parent_archive(archive, config_.genome_dim, "PolynomialMutationEmitter::ask");
   std::vector<std::vector<double>> offspring;
   offspring.reserve(batch_size);
-  const ParentSampler parents(archive);
+  selection_.begin(archive);
   for (std::size_t i = 0; i < batch_size; ++i) {
-    offspring.push_back(mutate(parents.sample(rng).genome, rng));
+    const Elite& parent = selection_.pick(rng);
+    selection_.credit_last_pick();
+    offspring.push_back(mutate(parent.genome, rng));
   }
   return offspring;
+}
+
+void PolynomialMutationEmitter::tell_results(const std::vector<std::vector<double>>& genomes,
+                                            std::span<const TellInfo> results) {
+  (void)genomes;
+  selection_.tell(results);
 }
 
 }  // namespace ite::qd

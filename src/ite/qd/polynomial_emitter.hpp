@@ -2,9 +2,11 @@
 
 #include <cstddef>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "ite/qd/emitter.hpp"
+#include "ite/qd/selection.hpp"
 
 namespace ite::qd {
 
@@ -15,6 +17,8 @@ struct PolynomialEmitterConfig {
   std::size_t genome_dim{36};  ///< genes, >= 1
   double eta{15.0};            ///< distribution index (larger = smaller steps), finite, >= 0
   double mutation_rate{0.1};   ///< per-gene mutation probability, in [0, 1]
+
+  SelectorConfig selector{};   ///< parent selection: uniform (default) or curiosity
 
   /// @throws ite::ConfigError naming the field, its value and the expectation
   void validate() const;
@@ -47,8 +51,18 @@ class PolynomialMutationEmitter final : public Emitter {
                                                      Rng& rng,
                                                      std::size_t batch_size) override;
 
+  /// Credits the parents (curiosity selection); nothing with uniform selection.
+  void tell_results(const std::vector<std::vector<double>>& genomes,
+                    std::span<const TellInfo> results) override;
+
+  /// @returns the curiosity scores ("" with uniform selection)
+  [[nodiscard]] std::string state() const override { return selection_.state(); }
+
+  void restore_state(const std::string& text) override { selection_.restore_state(text); }
+
  private:
   PolynomialEmitterConfig config_;
+  ParentSelection selection_;
 };
 
 }  // namespace ite::qd

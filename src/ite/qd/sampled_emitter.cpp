@@ -23,9 +23,8 @@ void SampledEmitterConfig::validate() const {
   }
 }
 
-SampledEmitter::SampledEmitter(SampledEmitterConfig config) : config_(config) {
-  config_.validate();
-}
+SampledEmitter::SampledEmitter(SampledEmitterConfig config)
+    : config_((config.validate(), config)), selection_(config_.selector) {}
 
 double SampledEmitter::value(int k) const {
   ITE_CHECK(k >= 0 && k < config_.num_values, "SampledEmitter::value: k = " + std::to_string(k)
@@ -63,11 +62,19 @@ std::vector<std::vector<double>> SampledEmitter::ask(const Archive& archive,
   check_parent_archive(archive, config_.genome_dim, "SampledEmitter::ask");
   std::vector<std::vector<double>> offspring;
   offspring.reserve(batch_size);
-  const ParentSampler parents(archive);
+  selection_.begin(archive);
   for (std::size_t i = 0; i < batch_size; ++i) {
-    offspring.push_back(mutate(parents.sample(rng).genome, rng));
+    const Elite& parent = selection_.pick(rng);
+    selection_.credit_last_pick();
+    offspring.push_back(mutate(parent.genome, rng));
   }
   return offspring;
+}
+
+void SampledEmitter::tell_results(const std::vector<std::vector<double>>& genomes,
+                                 std::span<const TellInfo> results) {
+  (void)genomes;
+  selection_.tell(results);
 }
 
 }  // namespace ite::qd

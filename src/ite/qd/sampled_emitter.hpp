@@ -2,9 +2,11 @@
 
 #include <cstddef>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "ite/qd/emitter.hpp"
+#include "ite/qd/selection.hpp"
 
 namespace ite::qd {
 
@@ -16,6 +18,8 @@ struct SampledEmitterConfig {
   std::size_t genome_dim{36};  ///< genes (36 for the hexapod controller), >= 1
   int num_values{21};          ///< values per gene, >= 2
   double mutation_rate{0.05};  ///< per-gene re-draw probability, in [0, 1]
+
+  SelectorConfig selector{};   ///< parent selection: uniform (default) or curiosity
 
   /// @throws ite::ConfigError naming the field, its value and the expectation
   void validate() const;
@@ -50,8 +54,18 @@ class SampledEmitter final : public Emitter {
                                                      Rng& rng,
                                                      std::size_t batch_size) override;
 
+  /// Credits the parents (curiosity selection); nothing with uniform selection.
+  void tell_results(const std::vector<std::vector<double>>& genomes,
+                    std::span<const TellInfo> results) override;
+
+  /// @returns the curiosity scores ("" with uniform selection)
+  [[nodiscard]] std::string state() const override { return selection_.state(); }
+
+  void restore_state(const std::string& text) override { selection_.restore_state(text); }
+
  private:
   SampledEmitterConfig config_;
+  ParentSelection selection_;
 };
 
 }  // namespace ite::qd

@@ -1,0 +1,152 @@
+#include "ite/qd/cma_me_emitter.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "ite/core/check.hpp"
+#include "ite/core/error.hpp"
+#include "ite/qd/format.hpp"
+#include "ite/qd/state_text.hpp"
+
+namespace ite::qd {
+
+void CmaMeEmitterConfig::validate() const {
+  if (genome_dim < 1) {
+    throw ConfigError("cma_me.genome_dim = 0, expected >= 1");
+  }
+  if (!std::isfinite(sigma0) || sigma0 <= 0.0) {
+    throw ConfigError("cma_me.sigma0 = " + detail::to_text(sigma0)
+                      + ", expected a finite step size > 0");
+  }
+  if (lambda == 1) {
+    throw ConfigError("cma_me.lambda = 1, expected 0 (the default 4 + floor(3 ln n)) or >= 2");
+  }
+}
+
+CmaEsConfig CmaMeEmitterConfig::cma_es() const {
+  return CmaEsConfig{.dim = genome_dim, .lambda = lambda, .sigma0 = sigma0};
+}
+
+CmaMeEmitter::CmaMeEmitter(CmaMeEmitterConfig config)
+    : config_((config.validate(), config)),
+      es_(config_.cma_es(), Eigen::VectorXd::Constant(static_cast<Eigen::Index>(
+                                                           config_.genome_dim),
+                                                       0.5)) {}
+
+std::vector<double> CmaMeEmitter::random_genome(Rng& rng) const {
+  std::vector<double> genome(config_.genome_dim);
+  for (double& gene : genome) {
+    gene = rng.uniform01();
+  }
+  return genome;
+}
+
+std::vector<std::vector<double>> CmaMeEmitter::ask(const Archive& archive,
+                                                   Rng& rng,
+                                                   std::size_t batch_size) {
+  check_parent_archive(archive, config_.genome_dim, "CmaMeEmitter::ask");
+  if (restart_due_) {
+    const Elite& start = archive.sample_elite(rng);
+    es_.reset(Eigen::Map<const Eigen::VectorXd>(start.genome.data(),
+                                                static_cast<Eigen::Index>(start.genome.size())));
+    restart_due_ = false;
+    ++num_restarts_;
+  }
+  const auto inside = [](const Eigen::VectorXd& x) {
+    return (x.array() >= 0.0).all() && (x.array() <= 1.0).all();
+  };
+  std::vector<std::vector<double>> offspring;
+  offspring.reserve(batch_size);
+  for (std::size_t k = 0; k < batch_size; ++k) {
+    Eigen::VectorXd x = es_.sample(rng);
+    for (std::size_t tries = 0; tries < config_.max_resamples && !inside(x); ++tries) {
+      x = es_.sample(rng);
+    }
+    std::vector<double> genome(config_.genome_dim);
+    for (std::size_t i = 0; i < genome.size(); ++i) {
+      genome[i] = std::clamp(x[static_cast<Eigen::Index>(i)], 0.0, 1.0);
+    }
+    offspring.push_back(std::move(genome));
+  }
+  pending_ = batch_size;
+  return offspring;
+}
+
+std::vector<std::size_t> CmaMeEmitter::rank(std::span<const TellInfo> results) {
+  std::vector<std::size_t> added;
+  for (std::size_t k = 0; k < results.size(); ++k) {
+    if (results[k].status != AddStatus::kNotAdded) {
+      added.push_back(k);
+    }
+  }
+  // new cells first (by fitness), then improvements (by the gain over the previous elite)
+  const auto value = [&](std::size_t k) {
+    const TellInfo& r = results[k];
+    return r.status == AddStatus::kNew ? r.fitness
+                                       : r.fitness - r.previous_fitness.value_or(r.fitness);
+  };
+  std::stable_sort(added.begin(), added.end(), [&](std::size_t a, std::size_t b) {
+    const bool new_a = results[a].status == AddStatus::kNew;
+    const bool new_b = results[b].status == AddStatus::kNew;
+    if (new_a != new_b) {
+      return new_a;
+    }
+    return value(a) > value(b);
+  });
+  return added;
+}
+
+void CmaMeEmitter::tell_results(const std::vector<std::vector<double>>& genomes,
+                                std::span<const TellInfo> results) {
+  if (!pending_ || *pending_ != results.size() || genomes.size() != results.size()) {
+    pending_.reset();
+    return;  // not this emitter's batch (random initialisation)
+  }
+  pending_.reset();
+  const std::vector<std::size_t> order = rank(results);
+  if (order.empty()) {
+    restart_due_ = true;
+    return;
+  }
+  std::vector<Eigen::VectorXd> parents;
+  parents.reserve(order.size());
+  for (std::size_t k : order) {
+    parents.emplace_back(Eigen::Map<const Eigen::VectorXd>(
+        genomes[k].data(), static_cast<Eigen::Index>(genomes[k].size())));
+  }
+  es_.tell(parents);
+  if (es_.stop_reason()) {
+    restart_due_ = true;
+  }
+}
+
+std::string CmaMeEmitter::state() const {
+  detail::StateWriter w;
+  w.tag("cma_me");
+  w.u64(1);
+  w.u64(restart_due_ ? 1 : 0);
+  w.u64(num_restarts_);
+  w.text(es_.state());
+  return w.str();
+}
+
+void CmaMeEmitter::restore_state(const std::string& text) {
+  detail::StateReader r(text, "CmaMeEmitter::restore_state");
+  r.expect("cma_me");
+  const std::uint64_t version = r.u64();
+  ITE_CHECK(version == 1, "CmaMeEmitter::restore_state: layout version "
+                              + std::to_string(version) + ", expected 1");
+  const bool restart_due = r.u64() != 0;
+  const std::uint64_t num_restarts = r.u64();
+  const std::string es_state = r.text();
+  r.finish();
+  CmaEs es = es_;
+  es.restore_state(es_state);
+  es_ = std::move(es);
+  restart_due_ = restart_due;
+  num_restarts_ = num_restarts;
+  pending_.reset();
+}
+
+}  // namespace ite::qd

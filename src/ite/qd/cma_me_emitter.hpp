@@ -1,0 +1,97 @@
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "ite/qd/cma_es.hpp"
+#include "ite/qd/emitter.hpp"
+
+namespace ite::qd {
+
+/// Settings of `CmaMeEmitter` (genes in [0, 1]).
+struct CmaMeEmitterConfig {
+  std::size_t genome_dim{36};  ///< genes, >= 1
+  /// the CMA-ES step size at every (re)start, in gene units (the genes span [0, 1]), > 0
+  double sigma0{0.1};
+  /// the CMA-ES population (its default number of parents and the TolFun window); 0: the
+  /// default 4 + floor(3 ln n) (14 for 36 genes). The offspring per ask are what the caller asks
+  /// for (a MapElites batch or a scheduler's share).
+  std::size_t lambda{0};
+  /// an offspring outside [0, 1]^n is drawn again up to this many times, then clipped
+  std::size_t max_resamples{10};
+
+  /// @throws ite::ConfigError naming the field, its value and the expectation
+  void validate() const;
+
+  /// @returns the CMA-ES settings of the emitter (tolerances: `CmaEsConfig`'s defaults)
+  [[nodiscard]] CmaEsConfig cma_es() const;
+};
+
+/// The improvement emitter of CMA-ME (Fontaine, Togelius, Nikolaidis & Hoover 2020, "Covariance
+/// Matrix Adaptation for the Rapid Illumination of Behavior Space", GECCO, Sec. 3): a CMA-ES in
+/// genome space whose offspring are ranked by what they did to the archive.
+///
+/// - (Re)start: the mean is the genome of an elite drawn uniformly among the filled cells (one
+///   `uniform_int` draw at the next `ask`), sigma = sigma0, C = I. It starts so at its first
+///   ask, and restarts after a batch in which no offspring entered the archive, or when the
+///   CMA-ES meets a stopping criterion (TolX, ConditionCov, NoEffectCoord, numerical trouble).
+/// - Ranking: the offspring that entered the archive, those that filled a new cell first
+///   (ranked by fitness), then those that improved a cell (ranked by the fitness gain over the
+///   cell's previous elite; under the paper's insertion rule it can be negative); ties keep
+///   batch order. These are the CMA-ES parents (their number varies; the weights are the
+///   tutorial's for that many parents); the others are not used.
+/// - Bounds: each offspring is drawn from the CMA-ES; while it has a gene outside [0, 1] it is
+///   drawn again, up to `max_resamples` times; the last draw is then clipped to [0, 1]. The
+///   clipped genome (the one evaluated) is what the CMA-ES is told. Genes stay continuous.
+///
+/// State (`state()`): the CMA-ES's whole state, the restart flag and the restart count.
+class CmaMeEmitter final : public Emitter {
+ public:
+  /// @throws ite::ConfigError when the config is invalid
+  explicit CmaMeEmitter(CmaMeEmitterConfig config);
+
+  [[nodiscard]] const CmaMeEmitterConfig& config() const { return config_; }
+
+  [[nodiscard]] std::size_t genome_dim() const override { return config_.genome_dim; }
+
+  /// Each gene `uniform01()`.
+  [[nodiscard]] std::vector<double> random_genome(Rng& rng) const override;
+
+  /// `batch_size` offspring of the current CMA-ES (after a restart if one is due).
+  [[nodiscard]] std::vector<std::vector<double>> ask(const Archive& archive,
+                                                     Rng& rng,
+                                                     std::size_t batch_size) override;
+
+  /// Ranks the offspring and updates (or schedules a restart of) the CMA-ES; results of a
+  /// batch it did not ask are ignored.
+  void tell_results(const std::vector<std::vector<double>>& genomes,
+                    std::span<const TellInfo> results) override;
+
+  [[nodiscard]] std::string state() const override;
+
+  void restore_state(const std::string& text) override;
+
+  [[nodiscard]] const CmaEs& cma_es() const { return es_; }
+
+  /// @returns restarts so far (the first start counts)
+  [[nodiscard]] std::uint64_t num_restarts() const { return num_restarts_; }
+
+  /// @returns true when the next ask restarts from a random elite
+  [[nodiscard]] bool restart_due() const { return restart_due_; }
+
+  /// @returns the indices of the offspring that became parents, best first (the ranking above)
+  [[nodiscard]] static std::vector<std::size_t> rank(std::span<const TellInfo> results);
+
+ private:
+  CmaMeEmitterConfig config_;
+  CmaEs es_;
+  bool restart_due_{true};
+  std::uint64_t num_restarts_{0};
+  std::optional<std::size_t> pending_;  // offspring of the last ask, until told
+};
+
+}  // namespace ite::qd

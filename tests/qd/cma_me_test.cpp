@@ -1,0 +1,277 @@
+// CMA-ME's improvement emitter, and MapElites runs with adaptive emitters (CMA-ME, the bandit
+// scheduler, curiosity) that checkpoint and resume at every generation boundary.
+#include "ite/qd/cma_me_emitter.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "ite/core/error.hpp"
+#include "ite/qd/iso_line_emitter.hpp"
+#include "ite/qd/map_elites.hpp"
+#include "ite/qd/multi_emitter.hpp"
+#include "ite/qd/sampled_emitter.hpp"
+
+namespace ite::qd {
+namespace {
+
+using testing::HasSubstr;
+using testing::ThrowsMessage;
+
+constexpr std::size_t kGenomeDim = 6;
+
+Grid toy_grid() {
+  return Grid(GridConfig{.cells_per_dim = {10, 10},
+                         .lower = {0.0, 0.0},
+                         .upper = {1.0, 1.0},
+                         .binning = BinningMode::kUniform});
+}
+
+// descriptor: the first two genes; fitness peaks with the other genes at 0.3
+Evaluation toy_evaluate(std::span<const double> genome) {
+  double f = 0.0;
+  for (std::size_t i = 2; i < genome.size(); ++i) {
+    f -= (genome[i] - 0.3) * (genome[i] - 0.3);
+  }
+  return Evaluation{.fitness = f, .descriptor = {genome[0], genome[1]}, .valid = true,
+                    .reason = {}};
+}
+
+std::vector<Evaluation> evaluate_batch(const Batch& batch) {
+  std::vector<Evaluation> out;
+  for (const auto& g : batch.genomes) {
+    out.push_back(toy_evaluate(g));
+  }
+  return out;
+}
+
+Archive archive_with(const std::vector<std::vector<double>>& genomes) {
+  Archive archive(toy_grid());
+  for (const auto& g : genomes) {
+    const Evaluation e = toy_evaluate(g);
+    (void)archive.add(g, e.fitness, e.descriptor, 0);
+  }
+  return archive;
+}
+
+CmaMeEmitterConfig cma_me_config(double sigma0 = 0.1) {
+  return CmaMeEmitterConfig{.genome_dim = kGenomeDim, .sigma0 = sigma0, .lambda = 8};
+}
+
+TellInfo result(AddStatus status, double fitness, std::optional<double> previous = {}) {
+  return TellInfo{.status = status, .valid = true, .fitness = fitness,
+                  .previous_fitness = previous, .cell_index = 0};
+}
+
+TEST(CmaMeEmitterTest, RanksNewCellsByFitnessThenImprovementsByTheirGain) {
+  const std::vector<TellInfo> results{
+      result(AddStatus::kNotAdded, 5.0, 4.0),  // 0: rejected
+      result(AddStatus::kImproved, 1.0, 0.9),  // 1: gain 0.1
+      result(AddStatus::kNew, -2.0),           // 2
+      result(AddStatus::kImproved, 0.5, -1.0),  // 3: gain 1.5
+      result(AddStatus::kNew, 3.0),            // 4
+      TellInfo{},                              // 5: invalid
+      result(AddStatus::kImproved, 0.0, 0.02),  // 6: gain -0.02 (paper rule: within epsilon)
+  };
+  EXPECT_EQ(CmaMeEmitter::rank(results), (std::vector<std::size_t>{4, 2, 3, 1, 6}));
+}
+
+TEST(CmaMeEmitterTest, StartsFromARandomEliteAndStaysInTheUnitBox) {
+  const Archive archive = archive_with({{0.05, 0.05, 0.0, 1.0, 0.0, 1.0}});
+  CmaMeEmitter emitter(cma_me_config(0.3));
+  Rng rng(4);
+  EXPECT_TRUE(emitter.restart_due());
+  const auto offspring = emitter.ask(archive, rng, 200);
+  EXPECT_EQ(emitter.num_restarts(), 1U);
+  EXPECT_EQ(emitter.cma_es().mean(),
+            Eigen::Map<const Eigen::VectorXd>(archive.elite(0)->genome.data(), kGenomeDim));
+  ASSERT_EQ(offspring.size(), 200U);
+  int on_a_bound = 0;
+  for (const auto& g : offspring) {
+    ASSERT_EQ(g.size(), kGenomeDim);
+    for (double x : g) {
+      ASSERT_GE(x, 0.0);
+      ASSERT_LE(x, 1.0);
+      on_a_bound += static_cast<int>(x == 0.0 || x == 1.0);
+    }
+  }
+  // the parent has four genes on a bound: resampling rarely gets all inside, clipping does
+  EXPECT_GT(on_a_bound, 0);
+}
+
+TEST(CmaMeEmitterTest, ResamplesBeforeClipping) {
+  // a parent in the middle with a small step: every draw is inside, so no gene is clipped
+  const Archive inner = archive_with({{0.5, 0.5, 0.5, 0.5, 0.5, 0.5}});
+  CmaMeEmitter emitter(cma_me_config(0.1));
+  Rng rng(1);
+  for (const auto& g : emitter.ask(inner, rng, 100)) {
+    for (double x : g) {
+      EXPECT_GT(x, 0.0);
+      EXPECT_LT(x, 1.0);
+    }
+  }
+  // without resampling, the draws outside are clipped at once: with resampling there are fewer
+  const Archive edge = archive_with({{0.5, 0.5, 0.95, 0.5, 0.5, 0.5}});
+  const auto clipped_count = [&](std::size_t max_resamples) {
+    CmaMeEmitterConfig c = cma_me_config(0.1);
+    c.max_resamples = max_resamples;
+    CmaMeEmitter e(c);
+    Rng r(2);
+    int clipped = 0;
+    for (const auto& g : e.ask(edge, r, 400)) {
+      clipped += static_cast<int>(g[2] == 1.0);
+    }
+    return clipped;
+  };
+  const int without = clipped_count(0);
+  const int with = clipped_count(10);
+  EXPECT_GT(without, 400 * 0.25);  // P(N(0.95, 0.1^2) > 1) = 0.31
+  EXPECT_LT(with, without / 10);
+}
+
+TEST(CmaMeEmitterTest, UpdatesWithTheAddedOffspringAndRestartsWhenNoneIsAdded) {
+  const Archive archive = archive_with({{0.5, 0.5, 0.5, 0.5, 0.5, 0.5}});
+  CmaMeEmitter emitter(cma_me_config());
+  Rng rng(3);
+  auto offspring = emitter.ask(archive, rng, 8);
+  std::vector<TellInfo> results(8, result(AddStatus::kNotAdded, 0.0, 0.0));
+  results[3] = result(AddStatus::kNew, 1.0);
+  emitter.tell_results(offspring, results);
+  EXPECT_FALSE(emitter.restart_due());
+  EXPECT_EQ(emitter.cma_es().num_generations(), 1U);
+  // one parent: the mean moves all the way to it (weight 1)
+  for (std::size_t i = 0; i < kGenomeDim; ++i) {
+    EXPECT_NEAR(emitter.cma_es().mean()[static_cast<Eigen::Index>(i)], offspring[3][i], 1e-12);
+  }
+  offspring = emitter.ask(archive, rng, 8);
+  emitter.tell_results(offspring, std::vector<TellInfo>(8, result(AddStatus::kNotAdded, 0.0)));
+  EXPECT_TRUE(emitter.restart_due());
+  (void)emitter.ask(archive, rng, 8);
+  EXPECT_EQ(emitter.num_restarts(), 2U);
+  EXPECT_EQ(emitter.cma_es().num_generations(), 0U);
+  EXPECT_EQ(emitter.cma_es().sigma(), 0.1);
+}
+
+TEST(CmaMeEmitterTest, IgnoresResultsOfABatchItDidNotAsk) {
+  CmaMeEmitter emitter(cma_me_config());
+  const std::string before = emitter.state();
+  const std::vector<std::vector<double>> random(3, std::vector<double>(kGenomeDim, 0.5));
+  emitter.tell_results(random, std::vector<TellInfo>(3, result(AddStatus::kNew, 1.0)));
+  EXPECT_EQ(emitter.state(), before);
+}
+
+TEST(CmaMeEmitterTest, StateRoundTripsAndRejectsOtherEmitters) {
+  const Archive archive = archive_with({{0.5, 0.5, 0.5, 0.5, 0.5, 0.5}});
+  CmaMeEmitter emitter(cma_me_config());
+  Rng rng(3);
+  const auto offspring = emitter.ask(archive, rng, 8);
+  emitter.tell_results(offspring, std::vector<TellInfo>(8, result(AddStatus::kNew, 1.0)));
+  CmaMeEmitter copy(cma_me_config());
+  copy.restore_state(emitter.state());
+  EXPECT_EQ(copy.state(), emitter.state());
+  Rng r1(9);
+  Rng r2(9);
+  EXPECT_EQ(copy.ask(archive, r1, 8), emitter.ask(archive, r2, 8));
+  const std::string before = copy.state();
+  EXPECT_THAT([&] { copy.restore_state("multi 1 0"); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("expected 'cma_me'")));
+  EXPECT_THAT([&] { copy.restore_state(""); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("the text ends")));
+  EXPECT_EQ(copy.state(), before);
+  EXPECT_THAT([] { (void)CmaMeEmitter(CmaMeEmitterConfig{.sigma0 = -1.0}); },
+              ThrowsMessage<ConfigError>(HasSubstr("cma_me.sigma0 = -1")));
+}
+
+// ---------------------------------------------------------------- MapElites with state
+
+using EmitterFactory = std::unique_ptr<Emitter> (*)();
+
+std::unique_ptr<Emitter> make_cma_me() {
+  return std::make_unique<CmaMeEmitter>(cma_me_config(0.2));
+}
+
+std::unique_ptr<Emitter> make_bandit() {
+  std::vector<std::unique_ptr<Emitter>> children;
+  children.push_back(std::make_unique<IsoLineEmitter>(IsoLineEmitterConfig{
+      .genome_dim = kGenomeDim, .selector = {.kind = ParentSelector::kCuriosity}}));
+  children.push_back(std::make_unique<CmaMeEmitter>(cma_me_config(0.2)));
+  children.push_back(std::make_unique<CmaMeEmitter>(cma_me_config(0.05)));
+  return std::make_unique<MultiEmitter>(
+      MultiEmitterConfig{.allocation = Allocation::kBandit, .num_active = 2},
+      std::move(children));
+}
+
+std::unique_ptr<Emitter> make_curious_sampled() {
+  return std::make_unique<SampledEmitter>(SampledEmitterConfig{
+      .genome_dim = kGenomeDim, .mutation_rate = 0.3,
+      .selector = {.kind = ParentSelector::kCuriosity}});
+}
+
+MapElitesConfig small_batches() {
+  return MapElitesConfig{.num_random_init = 20, .batch_size = 24, .archive = {}, .seed = 7};
+}
+
+class ResumeTest : public testing::TestWithParam<EmitterFactory> {};
+
+TEST_P(ResumeTest, StateAndRestoreAtEveryGenerationEndWithTheUninterruptedMap) {
+  constexpr std::uint64_t kEvaluations = 20 + 24 * 40;
+  MapElites straight(small_batches(), toy_grid(), GetParam()());
+  straight.run(evaluate_batch, kEvaluations);
+
+  // resumed from a fresh object at every generation boundary (all state through the text)
+  MapElites current(small_batches(), toy_grid(), GetParam()());
+  while (current.num_evaluations() < kEvaluations) {
+    const MapElitesState state = current.state();
+    MapElites next(small_batches(), toy_grid(), GetParam()());
+    next.restore_state(state);
+    EXPECT_EQ(next.state(), state);
+    const Batch batch = next.ask(kEvaluations - next.num_evaluations());
+    (void)next.tell(batch, evaluate_batch(batch));
+    current.restore_state(next.state());
+  }
+  const MapElitesState a = straight.state();
+  const MapElitesState b = current.state();
+  EXPECT_EQ(a.elites, b.elites);
+  EXPECT_EQ(a.emitter_state, b.emitter_state);
+  EXPECT_EQ(a, b);
+  EXPECT_FALSE(a.emitter_state.empty());
+  EXPECT_GT(straight.archive().num_elites(), 40);
+}
+
+INSTANTIATE_TEST_SUITE_P(AdaptiveEmitters, ResumeTest,
+                         testing::Values(&make_cma_me, &make_bandit, &make_curious_sampled));
+
+TEST(CmaMeMapElitesTest, CmaMeImprovesTheToyMapsFitness) {
+  // the toy fitness is a quadratic in four genes that the descriptor does not see: CMA-ME
+  // climbs it cell by cell
+  MapElites me(small_batches(), toy_grid(), make_cma_me());
+  me.run(evaluate_batch, 20 + 24 * 150);
+  const ArchiveStats s = me.archive().stats();
+  EXPECT_GT(s.best_fitness, -0.01);  // a random genome's is about -0.25
+  const auto* emitter = dynamic_cast<const CmaMeEmitter*>(&me.emitter());
+  ASSERT_NE(emitter, nullptr);
+  EXPECT_GE(emitter->num_restarts(), 1U);
+}
+
+TEST(CmaMeMapElitesTest, AStatelessEmittersCheckpointRejectsAnotherEmittersState) {
+  MapElites me(small_batches(), toy_grid(),
+               std::make_unique<SampledEmitter>(SampledEmitterConfig{.genome_dim = kGenomeDim}));
+  me.run(evaluate_batch, 44);
+  MapElitesState state = me.state();
+  EXPECT_EQ(state.emitter_state, "");
+  const MapElitesState before = me.state();
+  state.emitter_state = make_cma_me()->state();
+  EXPECT_THAT([&] { me.restore_state(state); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("has no state")));
+  EXPECT_EQ(me.state(), before);
+}
+
+}  // namespace
+}  // namespace ite::qd
