@@ -5,11 +5,14 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
+#include <fmt/format.h>
 
 #include "ite/core/error.hpp"
 #include "ite/core/rng.hpp"
 #include "ite/io/map_text.hpp"
+#include "ite/qd/cma_me_emitter.hpp"
 
 namespace ite::io {
 namespace {
@@ -103,6 +106,28 @@ TEST(MapIoTest, CheckpointKeepsTheGeneratorStateAndOldPayloadsGo) {
     payloads += e.path().extension() == ".bin" ? 1 : 0;
   }
   EXPECT_EQ(payloads, 1) << "the superseded payload is removed";
+}
+
+TEST(MapIoTest, TheEmitterStateIsAnOptionalCheckpointField) {
+  MapFile map = sample_map(300);
+  map.rng_state = Rng(3).state();
+  const auto dir = fresh_dir("emitter_state");
+  // a stateless emitter's checkpoint (and every map written before the field) has none
+  write_map(dir, map);
+  EXPECT_FALSE(read_map(dir).emitter_state.has_value());
+  EXPECT_EQ(slurp(dir / "map.toml").find("emitter_state"), std::string::npos);
+  // an adaptive emitter's state comes back character for character
+  qd::CmaMeEmitter emitter(qd::CmaMeEmitterConfig{});
+  map.emitter_state = emitter.state();
+  map.info.emitter = "cma_me(sigma0=0.1, lambda=14) x 28";
+  write_map(dir, map);
+  const MapFile back = read_map(dir);
+  ASSERT_TRUE(back.emitter_state.has_value());
+  EXPECT_EQ(*back.emitter_state, *map.emitter_state);
+  EXPECT_EQ(back.info.emitter, map.info.emitter);
+  qd::CmaMeEmitter restored(qd::CmaMeEmitterConfig{});
+  restored.restore_state(*back.emitter_state);
+  EXPECT_EQ(restored.state(), emitter.state());
 }
 
 TEST(MapIoTest, CvtCentroidsAreSavedWithTheMap) {
@@ -205,6 +230,90 @@ TEST(MapIoTest, Ite2015TextRoundTripAndErrors) {
   EXPECT_THAT(
       [&] { (void)read_ite2015_text(dir / "nope.dat", qd::Grid::hexapod_duty(), 36, MapInfo{}); },
       ThrowsMessage<IoError>(HasSubstr("cannot open the 2015 archive")));
+}
+
+TEST(MapIoTest, A2015ArchiveAndContinuousGenomesStayExactThroughImportAndExport) {
+  // the 2015 controller's genes take the 21 values k / 20, written as short decimals; the
+  // continuous emitters (iso_line, polynomial, cma_me) write any double in [0, 1]
+  const auto dir = fresh_dir("exact2015");
+  std::filesystem::create_directories(dir);
+  std::string text_2015;
+  std::string text_continuous;
+  Rng rng(11);
+  std::vector<std::vector<double>> continuous_genomes;
+  for (int line = 0; line < 40; ++line) {
+    // distinct cells: descriptor values k/4 over the 5^6 grid, from the line number
+    std::string descriptor;
+    int n = line;
+    for (int d = 0; d < 6; ++d) {
+      descriptor += fmt::format("{} ", (n % 5) * 0.25);
+      n /= 5;
+    }
+    text_2015 += descriptor + "0.731";
+    text_continuous += descriptor + "0.731";
+    std::vector<double> genome(36);
+    for (int g = 0; g < 36; ++g) {
+      const int k = static_cast<int>(rng.uniform_int(21));
+      text_2015 += " " + std::vector<std::string>{"0", "0.05", "0.1", "0.15", "0.2", "0.25",
+                                                  "0.3", "0.35", "0.4", "0.45", "0.5", "0.55",
+                                                  "0.6", "0.65", "0.7", "0.75", "0.8", "0.85",
+                                                  "0.9", "0.95", "1"}[static_cast<std::size_t>(k)];
+      genome[static_cast<std::size_t>(g)] = rng.uniform01();
+      text_continuous += fmt::format(" {}", genome[static_cast<std::size_t>(g)]);
+    }
+    continuous_genomes.push_back(genome);
+    text_2015 += "\n";
+    text_continuous += "\n";
+  }
+  spit(dir / "2015.dat", text_2015);
+  spit(dir / "continuous.dat", text_continuous);
+  for (const auto& [file, text] : {std::pair{"2015.dat", text_2015},
+                                   std::pair{"continuous.dat", text_continuous}}) {
+    const MapFile imported =
+        read_ite2015_text(dir / file, qd::Grid::hexapod_duty(), 36, MapInfo{});
+    write_map(dir / (std::string(file) + ".map"), imported);
+    const MapFile back = read_map(dir / (std::string(file) + ".map"));
+    EXPECT_EQ(back.elites, imported.elites) << file;
+    if (std::string(file) == "2015.dat") {
+      // the genes are exactly k / 20 (the sampled emitter's values), and the export is the input
+      for (const auto& e : back.elites) {
+        for (double g : e.genome) {
+          EXPECT_EQ(g, std::round(g * 20.0) / 20.0);
+        }
+      }
+      std::istringstream expected(text_2015);
+      std::istringstream exported(to_ite2015_text(back));
+      std::string a;
+      std::string b;
+      std::multiset<std::string> lines_in;
+      std::multiset<std::string> lines_out;
+      while (std::getline(expected, a)) {
+        lines_in.insert(a);
+      }
+      while (std::getline(exported, b)) {
+        lines_out.insert(b);
+      }
+      EXPECT_EQ(lines_out, lines_in);  // the export writes in cell order
+    } else {
+      std::multiset<std::vector<double>> in(continuous_genomes.begin(), continuous_genomes.end());
+      std::multiset<std::vector<double>> out;
+      for (const auto& e : back.elites) {
+        out.insert(e.genome);
+      }
+      EXPECT_EQ(out, in);  // shortest round-trip decimals: every double comes back
+      spit(dir / "again.dat", to_ite2015_text(back));
+      // (the evaluation index is the line number, so it follows the export's cell order)
+      const MapFile again =
+          read_ite2015_text(dir / "again.dat", qd::Grid::hexapod_duty(), 36, MapInfo{});
+      ASSERT_EQ(again.elites.size(), back.elites.size());
+      for (std::size_t i = 0; i < again.elites.size(); ++i) {
+        EXPECT_EQ(again.elites[i].genome, back.elites[i].genome);
+        EXPECT_EQ(again.elites[i].descriptor, back.elites[i].descriptor);
+        EXPECT_EQ(again.elites[i].fitness, back.elites[i].fitness);
+        EXPECT_EQ(again.elites[i].cell_index, back.elites[i].cell_index);
+      }
+    }
+  }
 }
 
 TEST(MapIoTest, CsvHasAHeaderAndOneRowPerElite) {

@@ -298,9 +298,14 @@ void write_map(const std::filesystem::path& dir, const MapFile& map) {
            "centroid values; per elite: i64 cell, u64 evaluation, f64 fitness, "
            "f64[descriptor_dim] descriptor, f64[genome_dim] genome; then f64 centroids");
   t.insert("payload", p);
-  if (map.rng_state) {
+  if (map.rng_state || (map.emitter_state && !map.emitter_state->empty())) {
     toml::table ck;
-    ck.insert("rng_state", *map.rng_state);
+    if (map.rng_state) {
+      ck.insert("rng_state", *map.rng_state);
+    }
+    if (map.emitter_state && !map.emitter_state->empty()) {
+      ck.insert("emitter_state", *map.emitter_state);
+    }
     t.insert("checkpoint", ck);
   }
   std::ostringstream header;
@@ -408,6 +413,9 @@ MapFile read_map(const std::filesystem::path& path) {
   map.archive_config.qd_score_offset = h.real("archive.qd_score_offset");
   if (table.at_path("checkpoint.rng_state")) {
     map.rng_state = h.string("checkpoint.rng_state");
+  }
+  if (table.at_path("checkpoint.emitter_state")) {
+    map.emitter_state = h.string("checkpoint.emitter_state");
   }
 
   // payload

@@ -19,7 +19,9 @@ struct MapInfo {
   std::string robot{"hexapod"};
   std::string descriptor{"duty"};
   std::string damage{"intact"};         ///< the robot the map was made on
-  std::string emitter{"sampled"};       ///< variation operator
+  /// the variation operator, e.g. "sampled", "cma_me(sigma0=0.1, lambda=14) x 28" or
+  /// "multi(bandit: iso_line, cma_me(...))" (the emitter set of the run)
+  std::string emitter{"sampled"};
   std::string code_version;             ///< ite version and git revision
   std::string engine;                   ///< physics engine and version
   /// which physics made the map: "ode" or "mujoco" (maps written before the field read as ode)
@@ -41,6 +43,9 @@ struct MapFile {
   std::size_t genome_dim{0};
   std::vector<qd::Elite> elites;  ///< in cell order
   std::optional<std::string> rng_state;  ///< MAP-Elites generator (checkpoints only)
+  /// the emitter's state (`qd::Emitter::state()`; checkpoints of adaptive emitters only: absent
+  /// for stateless emitters and in maps written before emitters had state)
+  std::optional<std::string> emitter_state;
 
   /// Builds an archive holding the elites.
   /// @throws std::invalid_argument when an elite does not fit the cells
