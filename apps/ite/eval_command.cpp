@@ -48,6 +48,7 @@ struct EvalOptions {
   std::string variant{"map"};
   double dt_s{0.0};
   std::string telemetry;
+  int euler_axes{1};
   std::string physics{"ode"};
   std::string robot_config;
 };
@@ -73,21 +74,22 @@ std::string telemetry_csv(const hx::Telemetry& t) {
     const Eigen::Quaterniond& q = t.base_orientation[k];
     const Eigen::Vector3d& v = t.base_linear_velocity_m_s[k];
     const Eigen::Vector3d& w = t.base_angular_velocity_rad_s[k];
-    out += fmt::format("{:.3f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.5f},{:.5f},"
-                       "{:.5f},{:.5f},{:.5f},{:.5f}",
+    // full precision (the shortest text that reads back as the same double), so that traces
+    // can be compared where departures start (1e-9 m and below)
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                        t.time_s[k], p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z(), v.x(), v.y(),
                        v.z(), w.x(), w.y(), w.z());
     for (bool c : t.foot_contact[k]) {
       out += c ? ",1" : ",0";
     }
     for (const Eigen::Vector3d& f : t.foot_force_n[k]) {
-      out += fmt::format(",{:.4f},{:.4f},{:.4f}", f.x(), f.y(), f.z());
+      out += fmt::format(",{},{},{}", f.x(), f.y(), f.z());
     }
     for (double a : t.joint_angle_rad[k]) {
-      out += fmt::format(",{:.5f}", a);
+      out += fmt::format(",{}", a);
     }
     for (double tq : t.joint_torque_nm[k]) {
-      out += fmt::format(",{:.5f}", tq);
+      out += fmt::format(",{}", tq);
     }
     out += "\n";
   }
@@ -147,6 +149,7 @@ void run_eval(const EvalOptions& opt) {
     refused.check(opt.variant != "map", "--variant");
     refused.check(opt.dt_s != 0.0, "--dt");
     refused.check(!opt.telemetry.empty(), "--telemetry");
+    refused.check(opt.euler_axes != 1, "--euler-axes");
     refused.check(opt.physics != "ode" && opt.physics != "mujoco", "--physics");
     refused.throw_if_any("--robot " + opt.robot,
                          "an MJCF robot (its trial comes from its robot config, on MuJoCo)");
@@ -188,6 +191,13 @@ void run_eval(const EvalOptions& opt) {
   }
   PhysicsChoice physics = resolve_physics(opt.physics);
   sim::WorldConfig world;
+  if (opt.euler_axes != 1 && opt.euler_axes != 3) {
+    throw ConfigError(fmt::format("--euler-axes {}: expected 1 or 3", opt.euler_axes));
+  }
+  if (opt.euler_axes == 3 && physics.physics != sim::Physics::kOde) {
+    throw ConfigError("--euler-axes 3: the 2015 servo's motor rows exist on ODE only");
+  }
+  world.servo.all_euler_axes = opt.euler_axes == 3;
   if (opt.dt_s != 0.0 && physics.physics == sim::Physics::kMujoco) {
     // MuJoCo: the physics step under the unchanged 0.015 s control step
     physics.mujoco.timestep_s = mujoco_dt_flag_s(opt.dt_s);
@@ -354,6 +364,10 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--telemetry", opt->telemetry,
                   "write the trial's signals (body pose and velocity, foot contacts and forces, "
                   "joint angles and torques, every step) to this CSV file; one controller only");
+  cmd->add_option("--euler-axes", opt->euler_axes,
+                  "ODE servo motor rows: 1 (default: the hinge axis, torque-limited) or 3 (also "
+                  "the 2015 servo's redundant rows on the other two Euler axes: about 1e-8 m over "
+                  "a trial, nearly twice the cost of a step; docs/calibration.md)");
   add_physics_option(*cmd, opt->physics);
   cmd->add_option("--robot", opt->robot,
                   "hexapod (default), arm (8 joint values in [0, 1]) or mjcf:FILE.xml, a legged "
@@ -365,9 +379,10 @@ void add_eval_command(CLI::App& app) {
   cmd->add_flag("--bench", opt->bench, "report timing (evaluations per second) on stderr");
   cmd->callback([opt] {
     if (opt->robot == "arm") {
-      if (opt->reference || opt->slope_deg != 0.0 || !opt->telemetry.empty() || opt->dt_s != 0.0) {
-        throw ConfigError("--robot arm: --reference, --slope, --telemetry and --dt are the "
-                          "hexapod's");
+      if (opt->reference || opt->slope_deg != 0.0 || !opt->telemetry.empty() || opt->dt_s != 0.0
+          || opt->euler_axes != 1) {
+        throw ConfigError("--robot arm: --reference, --slope, --telemetry, --dt and --euler-axes "
+                          "are the hexapod's");
       }
       run_arm_eval(ArmEvalOptions{.params = opt->params, .params_file = opt->params_file,
                                   .damages = opt->damages, .json = opt->json});

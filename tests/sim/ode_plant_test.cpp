@@ -5,6 +5,8 @@
 
 #include <ode/ode.h>
 
+#include <algorithm>
+#include <cmath>
 #include <thread>
 #include <vector>
 
@@ -63,6 +65,43 @@ TEST(OdePlantTest, ResetReturnsToTheCapturedStateAndRolloutsAreBitwiseDeterminis
   const auto b = rollout();
   EXPECT_EQ(a, b);
   EXPECT_GT((a.back() - start).norm(), 1e-3) << "the robot moved";
+}
+
+TEST(OdePlantTest, TheCopyStartsAtRestAndItsServosKeepTheConstructionPoseZero) {
+  const RobotModel model = hexapod();
+  auto plant = make_ode_plant(model, WorldConfig{});
+  // capture while landing: the bodies move, and the joints have sagged from the construction pose
+  std::vector<double> targets(18, 0.0);
+  plant->set_targets(targets);
+  for (int k = 0; k < 200; ++k) {
+    ASSERT_TRUE(plant->step(0.001).ok);
+  }
+  ASSERT_GT(plant->base_linear_velocity().norm(), 1e-3) << "still moving";
+  plant->capture_initial_state();
+  const Eigen::Vector3d captured = plant->base_position();
+  // what the original's servos read at their next step: ODE's angle from the last step,
+  // relative to the construction pose
+  ASSERT_TRUE(plant->step(0.001).ok);
+  std::vector<double> reading(18);
+  for (int j = 0; j < 18; ++j) {
+    reading[static_cast<std::size_t>(j)] = plant->joint_angle(j);
+  }
+  plant->reset();
+  // the 2015 clone copied positions, orientations and masses only
+  EXPECT_EQ(plant->base_position(), captured);
+  EXPECT_EQ(plant->base_linear_velocity(), Eigen::Vector3d::Zero());
+  EXPECT_EQ(plant->base_angular_velocity(), Eigen::Vector3d::Zero());
+  // the copy's first step is commanded from the original's last reading: its servos read angles
+  // relative to the construction pose, not zero at the captured pose
+  plant->set_targets(targets);
+  ASSERT_TRUE(plant->step(0.001).ok);
+  double sag = 0.0;
+  for (int j = 0; j < 18; ++j) {
+    const auto jj = static_cast<std::size_t>(j);
+    EXPECT_NEAR(plant->joint_angle(j), reading[jj], 1e-12) << "joint " << j;
+    sag = std::max(sag, std::abs(reading[jj]));
+  }
+  EXPECT_GT(sag, 1e-4) << "the joints had moved away from the construction pose";
 }
 
 TEST(OdePlantTest, ServoTracksItsTarget) {

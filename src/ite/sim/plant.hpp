@@ -16,6 +16,10 @@ struct ServoConfig {
   double max_torque_nm{1.5};
   /// |omega| below this is written as 0
   double dead_band_rad_s{1e-5};
+  /// ODE: also put the stops and the torque limit on the Euler motor's axes 1 and 2 at zero
+  /// velocity, as the 2015 servo did. Those rows are redundant with the hinge (about 1e-8 m over
+  /// a trial) and nearly double a step's cost; off by default (docs/calibration.md)
+  bool all_euler_axes{false};
 };
 
 /// The world a robot lives in. Defaults are the 2015 simulator's (ITE_SPEC.md).
@@ -67,11 +71,13 @@ class Plant {
   Plant& operator=(Plant&&) = delete;
   virtual ~Plant() = default;
 
-  /// Makes the current state the one `reset()` returns to.
+  /// Makes the current state (the bodies' poses) the one `reset()` returns to.
   virtual void capture_initial_state() = 0;
 
   /// Returns to the captured initial state (or the construction pose): a fresh copy of the robot
-  /// with fresh contact flags, also after a failed step.
+  /// with fresh contact flags, also after a failed step. As in the 2015 clone, the copy starts at
+  /// rest (the captured poses, zero velocities) and joint angles stay relative to the
+  /// construction pose.
   virtual void reset() = 0;
 
   /// @param targets_rad one target angle per channel, relative to the construction pose

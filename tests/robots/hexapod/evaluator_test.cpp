@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <numbers>
+#include <span>
 #include <vector>
 
 #include "ite/core/error.hpp"
@@ -115,6 +117,80 @@ TEST(HexapodEvaluatorTest, DeathStopsTheTrialEarly) {
   const TrialResult r = run_reference({"missing:0"});
   ASSERT_EQ(r.status, TrialResult::Status::kDied);
   EXPECT_LT(r.num_steps, 334) << "no wasted steps once death is certain";
+}
+
+/// The ODE plant, with the body-touched-ground flag raised after one chosen physics step of a
+/// trial (steps counted from the last reset), to test when the death rules look at the flags.
+class FlagAtStepPlant final : public sim::Plant {
+ public:
+  FlagAtStepPlant(std::unique_ptr<sim::Plant> inner, int fire_at)
+      : inner_(std::move(inner)), fire_at_(fire_at) {}
+  void capture_initial_state() override { inner_->capture_initial_state(); }
+  void reset() override {
+    inner_->reset();
+    steps_ = 0;
+    flags_ = {};
+  }
+  void set_targets(std::span<const double> t) override { inner_->set_targets(t); }
+  sim::StepResult step(double dt_s) override {
+    const sim::StepResult r = inner_->step(dt_s);
+    ++steps_;
+    flags_ = inner_->flags();
+    flags_.base_touched_ground = flags_.base_touched_ground || steps_ == fire_at_;
+    return r;
+  }
+  void set_gravity_scale(double s) override { inner_->set_gravity_scale(s); }
+  Eigen::Vector3d base_position() const override { return inner_->base_position(); }
+  Eigen::Quaterniond base_orientation() const override { return inner_->base_orientation(); }
+  Eigen::Vector3d base_linear_velocity() const override { return inner_->base_linear_velocity(); }
+  Eigen::Vector3d base_angular_velocity() const override {
+    return inner_->base_angular_velocity();
+  }
+  Eigen::Vector3d body_position(int b) const override { return inner_->body_position(b); }
+  Eigen::Quaterniond body_orientation(int b) const override { return inner_->body_orientation(b); }
+  const sim::ContactFlags& flags() const override { return flags_; }
+  bool foot_in_contact(int l) const override { return inner_->foot_in_contact(l); }
+  Eigen::Vector3d foot_force(int l) const override { return inner_->foot_force(l); }
+  double joint_angle(int j) const override { return inner_->joint_angle(j); }
+  double joint_velocity(int j) const override { return inner_->joint_velocity(j); }
+  double joint_torque(int j) const override { return inner_->joint_torque(j); }
+  void set_record_forces(bool on) override { inner_->set_record_forces(on); }
+  int num_warnings() const override { return inner_->num_warnings(); }
+
+ private:
+  std::unique_ptr<sim::Plant> inner_;
+  int fire_at_;
+  int steps_{0};
+  sim::ContactFlags flags_;
+};
+
+TrialResult reference_with_flag_at(int step) {
+  const sim::RobotModel model = build_model(HexapodParams{}, Damage{});
+  const PlantFactory factory = [step](const sim::RobotModel& m, const sim::WorldConfig& w) {
+    return std::make_unique<FlagAtStepPlant>(ode_plant_factory()(m, w), step);
+  };
+  HexapodEvaluator evaluator(model, sim::WorldConfig{}, EvalConfig{}, factory);
+  return evaluator.run(reference_gait());
+}
+
+TEST(HexapodEvaluatorTest, DeathRulesReadTheFlagsOfTheStepBeforeEachIterationAsIn2015) {
+  // the 2015 loop checks death at the top of iteration i on the flags step i set: the flags of
+  // step 333 are checked (iteration 333 is the last of 334), those of step 334, the last trial
+  // step, never; the final settle checks no contact at all
+  const TrialResult clean = run_reference({});
+  ASSERT_TRUE(clean.alive()) << clean.reason;
+  for (int step : {1, 100, 333}) {
+    const TrialResult r = reference_with_flag_at(step);
+    EXPECT_EQ(r.status, TrialResult::Status::kDied) << "flag after step " << step;
+    EXPECT_EQ(r.reason, "body touched the ground") << step;
+    EXPECT_EQ(r.num_steps, step) << "stops at the next iteration's check";
+  }
+  for (int step : {334, 335, 350}) {
+    const TrialResult r = reference_with_flag_at(step);
+    ASSERT_TRUE(r.alive()) << "flag after step " << step << ": " << r.reason;
+    EXPECT_EQ(r.fitness_m, clean.fitness_m) << step;
+    EXPECT_EQ(r.num_steps, clean.num_steps) << step;
+  }
 }
 
 TEST(HexapodEvaluatorTest, WithoutStopAtDeathTheTrialRunsToItsEndWithTheSameOutcome) {

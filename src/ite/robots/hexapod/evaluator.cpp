@@ -264,36 +264,20 @@ TrialResult HexapodEvaluator::run(std::span<const double> params, Telemetry* tel
     return result;
   }
 
-  // final settle: last targets held until the robot is at rest. In map creation the death
-  // rules hold at every step, the last trial step and the settle included.
-  const auto fatal = [](const sim::Plant& p) {
-    return p.flags().base_touched_ground || p.flags().limbs_collided;
-  };
-  if (map_variant && fatal(plant)) {
-    result.status = TrialResult::Status::kDied;
-    result.reason = plant.flags().base_touched_ground ? "body touched the ground"
-                                                      : "legs collided";
-    return result;
-  }
+  // final settle: last targets held until the robot is at rest. As in the 2015 code, the death
+  // rules were checked at the top of each trial iteration, on the flags of the step before: the
+  // last trial step's flags are never checked, and the settle checks no contact at all; after it
+  // only the displacement rule applies.
   const bool do_settle = map_variant || world_.slope_rad == 0.0;
   if (do_settle) {
     const Eigen::Vector3d before = plant.base_position();
     plant.set_gravity_scale(map_variant ? config_.final_settle_gravity_scale : 1.0);
-    const sim::SettleResult settled =
-        map_variant ? sim::settle(plant, config_.final_settle, fatal)
-                    : sim::settle(plant, config_.final_settle);
+    const sim::SettleResult settled = sim::settle(plant, config_.final_settle);
     plant.set_gravity_scale(1.0);
     result.num_steps += settled.num_steps;
     if (!settled.step.ok) {
       result.status = TrialResult::Status::kInvalid;
       result.reason = settled.step.error;
-      return result;
-    }
-    if (settled.stopped) {
-      result.status = TrialResult::Status::kDied;
-      result.reason = plant.flags().base_touched_ground
-                          ? "body touched the ground in the final settle"
-                          : "legs collided in the final settle";
       return result;
     }
     if (map_variant && (plant.base_position() - before).norm() > config_.max_settle_motion_m) {

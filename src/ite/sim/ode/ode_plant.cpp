@@ -21,11 +21,10 @@ struct GeomInfo {
   double friction{0.8};
 };
 
+/// What the 2015 clone copied of each body: position and orientation (velocities start at zero)
 struct BodyState {
   std::array<dReal, 3> position{};
   std::array<dReal, 4> quaternion{};
-  std::array<dReal, 3> linear_velocity{};
-  std::array<dReal, 3> angular_velocity{};
 };
 
 Eigen::Vector3d to_eigen(const dReal* v) { return {v[0], v[1], v[2]}; }
@@ -82,12 +81,15 @@ class OdePlant final : public Plant {
       BodyState& s = initial_[i];
       const dReal* p = dBodyGetPosition(bodies_[i]);
       const dReal* q = dBodyGetQuaternion(bodies_[i]);
-      const dReal* v = dBodyGetLinearVel(bodies_[i]);
-      const dReal* w = dBodyGetAngularVel(bodies_[i]);
       std::copy(p, p + 3, s.position.begin());
       std::copy(q, q + 4, s.quaternion.begin());
-      std::copy(v, v + 3, s.linear_velocity.begin());
-      std::copy(w, w + 3, s.angular_velocity.begin());
+    }
+    // the 2015 clone keeps each servo's zero at the construction pose: its offset is what the
+    // servo reads now (the motor angle ODE computed in the last step, plus the current offset),
+    // so that the copy, whose motors ODE measures from the captured pose, reads the same angles
+    initial_offsets_.resize(motors_.size());
+    for (std::size_t j = 0; j < motors_.size(); ++j) {
+      initial_offsets_[j] = read_angle(j);
     }
   }
 
@@ -153,7 +155,9 @@ class OdePlant final : public Plant {
   }
 
   void set_gravity_scale(double scale) override {
-    dWorldSetGravity(world_, 0.0, 0.0, -config_.gravity_mps2 * scale);
+    // the 2015 code passes gravity through a float: -9.81000042, -4.90500021 at half gravity
+    const auto g = static_cast<float>(-config_.gravity_mps2 * scale);
+    dWorldSetGravity(world_, 0.0, 0.0, static_cast<dReal>(g));
   }
 
   Eigen::Vector3d base_position() const override { return to_eigen(dBodyGetPosition(bodies_[0])); }
@@ -275,12 +279,17 @@ class OdePlant final : public Plant {
     }
   }
 
+  /// The servo's reading, as the 2015 code's `Servo::get_angle(0)`: the motor angle ODE computed at
+  /// the last step plus the offset of the construction pose, in single precision.
+  double read_angle(std::size_t j) const {
+    return static_cast<double>(static_cast<float>(dJointGetAMotorAngle(motors_[j], 0) + offsets_[j]));
+  }
+
   void update_servos() {
     const ServoConfig& servo = config_.servo;
     for (std::size_t j = 0; j < motors_.size(); ++j) {
       const Joint& joint = model_.joints[j];
-      const float raw = static_cast<float>(dJointGetAMotorAngle(motors_[j], 0));
-      const double angle = static_cast<double>(raw) - offsets_[j];
+      const double angle = read_angle(j);
       angles_[j] = angle;
       if (!joint.powered) {
         continue;
@@ -370,6 +379,9 @@ class OdePlant final : public Plant {
     }
     if (!initial_.empty()) {
       restore_bodies();
+      offsets_ = initial_offsets_;
+    } else {
+      std::fill(offsets_.begin(), offsets_.end(), 0.0);
     }
     build_joints();
   }
@@ -386,15 +398,15 @@ class OdePlant final : public Plant {
     space_ = nullptr;
   }
 
+  /// Puts the fresh bodies in the captured pose, at rest (the 2015 clone copied positions,
+  /// orientations and masses only).
   void restore_bodies() {
     for (std::size_t i = 0; i < bodies_.size(); ++i) {
       const BodyState& s = initial_[i];
       dBodySetPosition(bodies_[i], s.position[0], s.position[1], s.position[2]);
       dBodySetQuaternion(bodies_[i], s.quaternion.data());
-      dBodySetLinearVel(bodies_[i], s.linear_velocity[0], s.linear_velocity[1],
-                        s.linear_velocity[2]);
-      dBodySetAngularVel(bodies_[i], s.angular_velocity[0], s.angular_velocity[1],
-                         s.angular_velocity[2]);
+      dBodySetLinearVel(bodies_[i], 0.0, 0.0, 0.0);
+      dBodySetAngularVel(bodies_[i], 0.0, 0.0, 0.0);
       dBodySetForce(bodies_[i], 0.0, 0.0, 0.0);
       dBodySetTorque(bodies_[i], 0.0, 0.0, 0.0);
     }
@@ -427,13 +439,25 @@ class OdePlant final : public Plant {
       dJointSetAMotorMode(motor, dAMotorEuler);
       dJointSetAMotorAxis(motor, 0, 1, axis.x(), axis.y(), axis.z());
       dJointSetAMotorAxis(motor, 2, 2, third.x(), third.y(), third.z());
+      const double fmax = joint.powered ? config_.servo.max_torque_nm : 0.0;
       dJointSetAMotorParam(motor, dParamLoStop, joint.lower_rad);
       dJointSetAMotorParam(motor, dParamHiStop, joint.upper_rad);
-      dJointSetAMotorParam(motor, dParamFMax, joint.powered ? config_.servo.max_torque_nm : 0.0);
+      dJointSetAMotorParam(motor, dParamFMax, fmax);
       dJointSetAMotorParam(motor, dParamVel, 0.0);
+      if (config_.servo.all_euler_axes) {
+        // the 2015 servo: stops and the torque limit on axes 1 and 2 too, held at zero velocity
+        // (rows the hinge already enforces; they change trajectories by ~1e-8 m and cost time)
+        dJointSetAMotorParam(motor, dParamLoStop2, joint.lower_rad);
+        dJointSetAMotorParam(motor, dParamHiStop2, joint.upper_rad);
+        dJointSetAMotorParam(motor, dParamFMax2, fmax);
+        dJointSetAMotorParam(motor, dParamVel2, 0.0);
+        dJointSetAMotorParam(motor, dParamLoStop3, joint.lower_rad);
+        dJointSetAMotorParam(motor, dParamHiStop3, joint.upper_rad);
+        dJointSetAMotorParam(motor, dParamFMax3, fmax);
+        dJointSetAMotorParam(motor, dParamVel3, 0.0);
+      }
       hinges_[j] = hinge;
       motors_[j] = motor;
-      offsets_[j] = static_cast<double>(static_cast<float>(dJointGetAMotorAngle(motor, 0)));
       if (record_forces_) {
         dJointSetFeedback(motor, &motor_feedback_[j]);
       }
@@ -493,7 +517,8 @@ class OdePlant final : public Plant {
   std::vector<GeomInfo> geom_info_;
   std::vector<dJointID> hinges_;
   std::vector<dJointID> motors_;
-  std::vector<double> offsets_;
+  std::vector<double> offsets_;  ///< per servo: its reading when ODE's motor angle is 0
+  std::vector<double> initial_offsets_;  ///< the readings at `capture_initial_state()`
   std::vector<double> angles_;
   std::vector<double> torques_;
   std::vector<dJointFeedback> motor_feedback_;
