@@ -64,16 +64,6 @@ struct MapOptions {
   std::string robot_config;
 };
 
-std::unique_ptr<qd::Emitter> make_emitter(const MapRunConfig& c) {
-  if (c.emitter == "polynomial") {
-    return std::make_unique<qd::PolynomialMutationEmitter>(c.polynomial);
-  }
-  if (c.emitter == "iso_line") {
-    return std::make_unique<qd::IsoLineEmitter>(c.iso_line);
-  }
-  return std::make_unique<qd::SampledEmitter>(c.sampled);
-}
-
 sim::WorldConfig world_of(const MapRunConfig& c) {
   sim::WorldConfig world;
   world.slope_rad = c.slope_deg * std::numbers::pi / 180.0;
@@ -89,7 +79,7 @@ io::MapInfo info_of(const MapRunConfig& c) {
   info.robot = c.robot;
   info.descriptor = c.descriptor;
   info.damage = hx::parse_damages(c.damage).to_string();
-  info.emitter = c.emitter;
+  info.emitter = describe_emitter(c);
   info.code_version = fmt::format("ite {} ({})", ite::version(), ite::git_revision());
   info.physics = c.physics;
   info.engine = sim::engine_version(sim::parse_physics(c.physics, "physics"));
@@ -195,7 +185,7 @@ void run_map(const MapOptions& opt, Distributed& dist) {
   setup.budget = config.evaluations;
   setup.checkpoint_every = config.checkpoint_every;
   setup.map_elites = config.map_elites;
-  setup.emitter = make_emitter(config);
+  setup.emitter = make_map_emitter(config, hx::kNumParams);
   setup.make_cells = [&]() -> qd::CellSpace {
     // the descriptor's grid, or a CVT over the same box (saved with the map)
     if (config.cells != "cvt") {
@@ -243,6 +233,7 @@ void run_info(const std::string& path, bool json, const std::string& robot) {
     j["code_version"] = map.info.code_version;
     j["engine"] = map.info.engine;
     j["physics"] = map.info.physics;
+    j["emitter"] = map.info.emitter;
     fmt::print("{}\n", j.dump());
     return;
   }

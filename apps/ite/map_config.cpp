@@ -20,6 +20,34 @@ MapRunConfig::MapRunConfig() {
   map_elites.archive.qd_score_offset = -1.0;
 }
 
+namespace {
+
+void validate_emitter(const EmitterSpec& e, const std::string& section, bool top_level) {
+  const auto fail = [&](const std::string& key, const std::string& value,
+                        const std::string& expected) {
+    throw ConfigError(
+        fmt::format("map config: {}.{} = {}, expected {}", section, key, value, expected));
+  };
+  const bool mutation = e.type == "sampled" || e.type == "polynomial" || e.type == "iso_line";
+  if (!mutation && e.type != "cma_me" && !(top_level && e.type == "multi")) {
+    fail("type", e.type,
+         top_level ? "'sampled', 'polynomial', 'iso_line', 'cma_me' or 'multi'"
+                   : "'sampled', 'polynomial', 'iso_line' or 'cma_me' (a child is not 'multi')");
+  }
+  if (!mutation && e.selector.kind != qd::ParentSelector::kUniform) {
+    fail("selector", "'curiosity'",
+         "'uniform' with type '" + e.type + "' (curiosity selects the parents of sampled, "
+         "polynomial and iso_line)");
+  }
+  e.selector.validate();
+  e.sampled.validate();
+  e.polynomial.validate();
+  e.iso_line.validate();
+  e.cma_me.validate();
+}
+
+}  // namespace
+
 void MapRunConfig::validate() const {
   const auto fail = [](const std::string& field, const std::string& value,
                        const std::string& expected) {
@@ -48,16 +76,23 @@ void MapRunConfig::validate() const {
     fail("map.cvt_samples", std::to_string(cvt_samples),
          fmt::format("at least map.cvt_cells = {} (and cvt_cells >= 1)", cvt_cells));
   }
-  if (emitter != "sampled" && emitter != "polynomial" && emitter != "iso_line") {
-    fail("emitter.type", emitter, "'sampled', 'polynomial' or 'iso_line'");
+  validate_emitter(emitter, "emitter", /*top_level=*/true);
+  if (emitter.type == "multi") {
+    if (children.empty()) {
+      fail("emitter.children", "[]", "at least one child emitter ([[emitter.children]] tables)");
+    }
+    for (std::size_t k = 0; k < children.size(); ++k) {
+      validate_emitter(children[k], fmt::format("emitter.children[{}]", k), false);
+    }
+    multi.validate(children.size());
+  } else if (!children.empty()) {
+    fail("emitter.children", fmt::format("{} tables", children.size()),
+         "none unless emitter.type = 'multi'");
   }
   if (!std::isfinite(slope_deg) || slope_deg < -20.0 || slope_deg > 20.0) {
     fail("evaluation.slope_deg", fmt::format("{}", slope_deg), "degrees in [-20, 20]");
   }
   map_elites.validate();
-  sampled.validate();
-  polynomial.validate();
-  iso_line.validate();
   evaluation.validate();
   (void)hx::parse_damages(damage);
 }
@@ -83,13 +118,38 @@ std::string MapRunConfig::to_toml() const {
                                               : "elitist"},
                        {"epsilon", map_elites.archive.epsilon},
                        {"qd_score_offset", map_elites.archive.qd_score_offset}});
-  t.insert("emitter", toml::table{{"type", emitter},
-                                  {"num_values", sampled.num_values},
-                                  {"mutation_rate", sampled.mutation_rate},
-                                  {"eta", polynomial.eta},
-                                  {"polynomial_mutation_rate", polynomial.mutation_rate},
-                                  {"iso_stddev", iso_line.iso_stddev},
-                                  {"line_stddev", iso_line.line_stddev}});
+  const auto emitter_table = [](const EmitterSpec& e) {
+    return toml::table{{"type", e.type},
+                       {"num_values", e.sampled.num_values},
+                       {"mutation_rate", e.sampled.mutation_rate},
+                       {"eta", e.polynomial.eta},
+                       {"polynomial_mutation_rate", e.polynomial.mutation_rate},
+                       {"iso_stddev", e.iso_line.iso_stddev},
+                       {"line_stddev", e.iso_line.line_stddev},
+                       {"selector", qd::to_string(e.selector.kind)},
+                       {"tournament_size", static_cast<std::int64_t>(e.selector.tournament_size)},
+                       {"sigma0", e.cma_me.sigma0},
+                       {"lambda", static_cast<std::int64_t>(e.cma_me.lambda)},
+                       {"max_resamples", static_cast<std::int64_t>(e.cma_me.max_resamples)},
+                       {"num_emitters", static_cast<std::int64_t>(e.num_emitters)}};
+  };
+  toml::table em = emitter_table(emitter);
+  em.insert("allocation", qd::to_string(multi.allocation));
+  toml::array shares;
+  for (double w : multi.shares) {
+    shares.push_back(w);
+  }
+  em.insert("shares", shares);
+  em.insert("num_active", static_cast<std::int64_t>(multi.num_active));
+  em.insert("exploration", multi.exploration);
+  if (!children.empty()) {
+    toml::array kids;
+    for (const EmitterSpec& c : children) {
+      kids.push_back(emitter_table(c));
+    }
+    em.insert("children", kids);
+  }
+  t.insert("emitter", em);
   toml::array dmg;
   for (const auto& d : damage) {
     dmg.push_back(d);
@@ -113,9 +173,14 @@ class Loader {
  public:
   Loader(const toml::table& root, std::string path) : root_(root), path_(std::move(path)) {}
 
+  /// a loader whose only section is `table`, named `section` in messages (array elements)
+  Loader(const toml::table& root, std::string path, std::string section, const toml::table* table)
+      : root_(root), path_(std::move(path)), section_name_(std::move(section)), section_(table) {}
+
   /// checks that a section holds only known keys
   void allow(const char* section, const std::set<std::string>& keys) const {
-    const toml::node* n = root_.get(section);
+    const toml::node* n = section_ != nullptr && section == section_name_ ? section_
+                                                                          : root_.get(section);
     if (n == nullptr) {
       return;
     }
@@ -138,7 +203,7 @@ class Loader {
 
   template <typename T>
   void get(const char* section, const char* key, T& out) const {
-    const toml::node_view<const toml::node> n = root_[section][key];
+    const toml::node_view<const toml::node> n = lookup(section, key);
     if (!n) {
       return;
     }
@@ -165,8 +230,30 @@ class Loader {
     }
   }
 
+  void get_reals(const char* section, const char* key, std::vector<double>& out) const {
+    const toml::node_view<const toml::node> n = lookup(section, key);
+    if (!n) {
+      return;
+    }
+    const toml::array* a = n.as_array();
+    const int line = static_cast<int>(n.node()->source().begin.line);
+    if (a == nullptr) {
+      throw ConfigError(fmt::format("{}:{}: {}.{} must be an array of numbers", path_, line,
+                                    section, key));
+    }
+    out.clear();
+    for (const toml::node& e : *a) {
+      const auto v = e.value<double>();
+      if (!v) {
+        throw ConfigError(fmt::format("{}:{}: {}.{} must be an array of numbers", path_, line,
+                                      section, key));
+      }
+      out.push_back(*v);
+    }
+  }
+
   void get_strings(const char* section, const char* key, std::vector<std::string>& out) const {
-    const toml::node_view<const toml::node> n = root_[section][key];
+    const toml::node_view<const toml::node> n = lookup(section, key);
     if (!n) {
       return;
     }
@@ -188,9 +275,51 @@ class Loader {
   }
 
  private:
+  [[nodiscard]] toml::node_view<const toml::node> lookup(const char* section,
+                                                         const char* key) const {
+    if (section_ != nullptr && section == section_name_) {
+      return (*section_)[key];
+    }
+    return root_[section][key];
+  }
+
   const toml::table& root_;
   std::string path_;
+  std::string section_name_;
+  const toml::table* section_{nullptr};
 };
+
+const std::set<std::string> kEmitterKeys{
+    "type",         "num_values", "mutation_rate", "eta",           "polynomial_mutation_rate",
+    "iso_stddev",   "line_stddev", "selector",     "tournament_size", "sigma0",
+    "lambda",       "max_resamples", "num_emitters"};
+
+/// one emitter's keys from `section` of `l`'s table
+void load_emitter(const Loader& l, const char* section, const std::string& where,
+                  EmitterSpec& e) {
+  l.get(section, "type", e.type);
+  l.get(section, "num_values", e.sampled.num_values);
+  l.get(section, "mutation_rate", e.sampled.mutation_rate);
+  l.get(section, "eta", e.polynomial.eta);
+  l.get(section, "polynomial_mutation_rate", e.polynomial.mutation_rate);
+  l.get(section, "iso_stddev", e.iso_line.iso_stddev);
+  l.get(section, "line_stddev", e.iso_line.line_stddev);
+  std::string selector;
+  l.get(section, "selector", selector);
+  if (!selector.empty()) {
+    if (selector != "uniform" && selector != "curiosity") {
+      throw ConfigError(fmt::format("{}: {}.selector = '{}', expected 'uniform' or 'curiosity'",
+                                    where, section, selector));
+    }
+    e.selector.kind =
+        selector == "uniform" ? qd::ParentSelector::kUniform : qd::ParentSelector::kCuriosity;
+  }
+  l.get(section, "tournament_size", e.selector.tournament_size);
+  l.get(section, "sigma0", e.cma_me.sigma0);
+  l.get(section, "lambda", e.cma_me.lambda);
+  l.get(section, "max_resamples", e.cma_me.max_resamples);
+  l.get(section, "num_emitters", e.num_emitters);
+}
 
 }  // namespace
 
@@ -220,8 +349,9 @@ void load_map_config(const std::filesystem::path& path, MapRunConfig& c) {
                   "cvt_cells", "cvt_samples", "physics"});
   l.allow("map_elites", {"num_random_init", "batch_size"});
   l.allow("archive", {"insertion_rule", "epsilon", "qd_score_offset"});
-  l.allow("emitter", {"type", "num_values", "mutation_rate", "eta", "polynomial_mutation_rate",
-                      "iso_stddev", "line_stddev"});
+  std::set<std::string> top_emitter_keys = kEmitterKeys;
+  top_emitter_keys.insert({"allocation", "shares", "num_active", "exploration", "children"});
+  l.allow("emitter", top_emitter_keys);
   l.allow("evaluation", {"variant", "duration_s", "dt_s", "slope_deg", "damage"});
   l.get("map", "robot", c.robot);
   l.get("map", "physics", c.physics);
@@ -247,13 +377,36 @@ void load_map_config(const std::filesystem::path& path, MapRunConfig& c) {
   }
   l.get("archive", "epsilon", c.map_elites.archive.epsilon);
   l.get("archive", "qd_score_offset", c.map_elites.archive.qd_score_offset);
-  l.get("emitter", "type", c.emitter);
-  l.get("emitter", "num_values", c.sampled.num_values);
-  l.get("emitter", "mutation_rate", c.sampled.mutation_rate);
-  l.get("emitter", "eta", c.polynomial.eta);
-  l.get("emitter", "polynomial_mutation_rate", c.polynomial.mutation_rate);
-  l.get("emitter", "iso_stddev", c.iso_line.iso_stddev);
-  l.get("emitter", "line_stddev", c.iso_line.line_stddev);
+  load_emitter(l, "emitter", where, c.emitter);
+  std::string allocation;
+  l.get("emitter", "allocation", allocation);
+  if (!allocation.empty()) {
+    if (allocation != "fixed" && allocation != "bandit") {
+      throw ConfigError(fmt::format("{}: emitter.allocation = '{}', expected 'fixed' or 'bandit'",
+                                    where, allocation));
+    }
+    c.multi.allocation = allocation == "fixed" ? qd::Allocation::kFixed : qd::Allocation::kBandit;
+  }
+  l.get_reals("emitter", "shares", c.multi.shares);
+  l.get("emitter", "num_active", c.multi.num_active);
+  l.get("emitter", "exploration", c.multi.exploration);
+  if (const toml::node* kids = root["emitter"]["children"].node()) {
+    const toml::array* a = kids->as_array();
+    if (a == nullptr || !a->is_array_of_tables()) {
+      throw ConfigError(fmt::format("{}:{}: emitter.children must be an array of tables "
+                                    "([[emitter.children]])",
+                                    where, kids->source().begin.line));
+    }
+    c.children.clear();
+    for (std::size_t k = 0; k < a->size(); ++k) {
+      const std::string section = fmt::format("emitter.children[{}]", k);
+      const Loader child(root, where, section, a->get(k)->as_table());
+      child.allow(section.c_str(), kEmitterKeys);
+      EmitterSpec spec;
+      load_emitter(child, section.c_str(), where, spec);
+      c.children.push_back(spec);
+    }
+  }
   std::string variant;
   l.get("evaluation", "variant", variant);
   if (!variant.empty()) {
@@ -278,6 +431,110 @@ void load_map_config(const std::filesystem::path& path, MapRunConfig& c) {
   } catch (const ConfigError& e) {
     throw ConfigError(fmt::format("{}: {}", where, e.what()));
   }
+}
+
+namespace {
+
+std::size_t cma_me_count(const EmitterSpec& e, std::size_t batch_size, bool top_level) {
+  if (e.num_emitters != 0) {
+    return e.num_emitters;
+  }
+  if (!top_level) {
+    return 1;
+  }
+  const qd::CmaEs probe(e.cma_me.cma_es(), Eigen::VectorXd::Zero(static_cast<Eigen::Index>(
+                                                e.cma_me.genome_dim)));
+  return std::max<std::size_t>(1, batch_size / probe.lambda());
+}
+
+std::unique_ptr<qd::Emitter> make_single(EmitterSpec e, std::size_t genome_dim,
+                                         std::size_t batch_size, bool top_level) {
+  e.sampled.genome_dim = e.polynomial.genome_dim = e.iso_line.genome_dim = e.cma_me.genome_dim =
+      genome_dim;
+  e.sampled.selector = e.polynomial.selector = e.iso_line.selector = e.selector;
+  if (e.type == "polynomial") {
+    return std::make_unique<qd::PolynomialMutationEmitter>(e.polynomial);
+  }
+  if (e.type == "iso_line") {
+    return std::make_unique<qd::IsoLineEmitter>(e.iso_line);
+  }
+  if (e.type == "cma_me") {
+    const std::size_t n = cma_me_count(e, batch_size, top_level);
+    if (n == 1) {
+      return std::make_unique<qd::CmaMeEmitter>(e.cma_me);
+    }
+    std::vector<std::unique_ptr<qd::Emitter>> many;
+    for (std::size_t k = 0; k < n; ++k) {
+      many.push_back(std::make_unique<qd::CmaMeEmitter>(e.cma_me));
+    }
+    return std::make_unique<qd::MultiEmitter>(qd::MultiEmitterConfig{}, std::move(many));
+  }
+  return std::make_unique<qd::SampledEmitter>(e.sampled);
+}
+
+std::string describe_single(const EmitterSpec& e, std::size_t batch_size, bool top_level) {
+  const std::string selector =
+      e.selector.kind == qd::ParentSelector::kCuriosity
+          ? fmt::format("selector=curiosity, tournament_size={}", e.selector.tournament_size)
+          : "";
+  if (e.type == "cma_me") {
+    const qd::CmaEs probe(e.cma_me.cma_es(), Eigen::VectorXd::Zero(static_cast<Eigen::Index>(
+                                                  e.cma_me.genome_dim)));
+    const std::size_t n = cma_me_count(e, batch_size, top_level);
+    return fmt::format("cma_me(sigma0={}, lambda={}){}", e.cma_me.sigma0, probe.lambda(),
+                       n > 1 ? fmt::format(" x {}", n) : "");
+  }
+  if (e.type == "iso_line") {
+    return fmt::format("iso_line(iso_stddev={}, line_stddev={}{}{})", e.iso_line.iso_stddev,
+                       e.iso_line.line_stddev, selector.empty() ? "" : ", ", selector);
+  }
+  if (e.type == "polynomial") {
+    return fmt::format("polynomial(eta={}, mutation_rate={}{}{})", e.polynomial.eta,
+                       e.polynomial.mutation_rate, selector.empty() ? "" : ", ", selector);
+  }
+  const qd::SampledEmitterConfig defaults{};
+  if (selector.empty() && e.sampled.num_values == defaults.num_values
+      && e.sampled.mutation_rate == defaults.mutation_rate) {
+    return "sampled";  // the paper's (what every map before emitter sets said)
+  }
+  return fmt::format("sampled(num_values={}, mutation_rate={}{}{})", e.sampled.num_values,
+                     e.sampled.mutation_rate, selector.empty() ? "" : ", ", selector);
+}
+
+}  // namespace
+
+std::unique_ptr<qd::Emitter> make_map_emitter(const MapRunConfig& c, std::size_t genome_dim) {
+  const std::size_t batch = c.map_elites.batch_size;
+  if (c.emitter.type != "multi") {
+    return make_single(c.emitter, genome_dim, batch, /*top_level=*/true);
+  }
+  std::vector<std::unique_ptr<qd::Emitter>> children;
+  for (const EmitterSpec& child : c.children) {
+    children.push_back(make_single(child, genome_dim, batch, /*top_level=*/false));
+  }
+  return std::make_unique<qd::MultiEmitter>(c.multi, std::move(children));
+}
+
+std::string describe_emitter(const MapRunConfig& c) {
+  const std::size_t batch = c.map_elites.batch_size;
+  if (c.emitter.type != "multi") {
+    return describe_single(c.emitter, batch, /*top_level=*/true);
+  }
+  std::string allocation = qd::to_string(c.multi.allocation);
+  if (c.multi.allocation == qd::Allocation::kBandit) {
+    allocation += fmt::format(" num_active={} exploration={}", c.multi.num_active,
+                              c.multi.exploration);
+  } else if (!c.multi.shares.empty()) {
+    allocation += " shares=";
+    for (std::size_t k = 0; k < c.multi.shares.size(); ++k) {
+      allocation += fmt::format("{}{}", k == 0 ? "" : ":", c.multi.shares[k]);
+    }
+  }
+  std::string kids;
+  for (const EmitterSpec& child : c.children) {
+    kids += (kids.empty() ? "" : ", ") + describe_single(child, batch, /*top_level=*/false);
+  }
+  return fmt::format("multi({}: {})", allocation, kids);
 }
 
 }  // namespace ite::app

@@ -2,16 +2,33 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "ite/qd/cma_me_emitter.hpp"
 #include "ite/qd/iso_line_emitter.hpp"
 #include "ite/qd/map_elites.hpp"
+#include "ite/qd/multi_emitter.hpp"
 #include "ite/qd/polynomial_emitter.hpp"
 #include "ite/qd/sampled_emitter.hpp"
 #include "ite/robots/hexapod/evaluator.hpp"
 
 namespace ite::app {
+
+/// One emitter of `ite map`: the `[emitter]` table, or one of its `[[emitter.children]]`.
+struct EmitterSpec {
+  std::string type{"sampled"};  ///< sampled | polynomial | iso_line | cma_me (| multi: top only)
+  qd::SampledEmitterConfig sampled{};
+  qd::PolynomialEmitterConfig polynomial{};
+  qd::IsoLineEmitterConfig iso_line{};
+  qd::CmaMeEmitterConfig cma_me{};
+  /// cma_me: independent CMA-ME emitters sharing each batch equally (pyribs runs several);
+  /// 0: batch_size / lambda (at least 1) in [emitter], 1 in a child
+  std::size_t num_emitters{0};
+  /// parent selection of sampled, polynomial and iso_line (copied into their configs)
+  qd::SelectorConfig selector{};
+};
 
 /// Everything `ite map` runs with; defaults = Cully et al. 2015 (ITE_SPEC.md). A TOML file
 /// (`--config`) overlays the defaults; see configs/map_hexapod.toml for every key.
@@ -27,10 +44,10 @@ struct MapRunConfig {
   int cvt_cells{10000};
   int cvt_samples{100000};
   qd::MapElitesConfig map_elites{};
-  std::string emitter{"sampled"};  ///< sampled | polynomial | iso_line
-  qd::SampledEmitterConfig sampled{};
-  qd::PolynomialEmitterConfig polynomial{};
-  qd::IsoLineEmitterConfig iso_line{};
+  /// the emitter (`[emitter]`); type multi runs `children` side by side (`multi`)
+  EmitterSpec emitter{};
+  qd::MultiEmitterConfig multi{};
+  std::vector<EmitterSpec> children;
   robots::hexapod::EvalConfig evaluation{};
   double slope_deg{0.0};
   std::vector<std::string> damage;
@@ -50,5 +67,14 @@ struct MapRunConfig {
 /// @throws ite::ConfigError naming the file, line, key, value and what was expected;
 ///         ite::IoError when the file cannot be read
 void load_map_config(const std::filesystem::path& path, MapRunConfig& config);
+
+/// Builds the configured emitter (for 36-gene hexapod genomes, or `genome_dim`).
+/// @throws ite::ConfigError when the emitter settings are invalid
+[[nodiscard]] std::unique_ptr<qd::Emitter> make_map_emitter(const MapRunConfig& config,
+                                                            std::size_t genome_dim);
+
+/// @returns the emitter set as the map header records it: "sampled" (the default), e.g.
+///          "cma_me(sigma0=0.1, lambda=14) x 28" or "multi(bandit: iso_line, cma_me(...))"
+[[nodiscard]] std::string describe_emitter(const MapRunConfig& config);
 
 }  // namespace ite::app

@@ -130,6 +130,7 @@ void drive_map(MapRunSetup setup, Distributed& dist, const Distributed::LocalEva
     state.rng_state = *setup.checkpoint->rng_state;
     state.num_evaluations = setup.checkpoint->info.num_evaluations;
     state.num_generations = setup.checkpoint->info.num_generations;
+    state.emitter_state = setup.checkpoint->emitter_state.value_or("");
     me.restore_state(state);
     rows = read_stats_rows(dir / "stats.csv", state.num_generations, elapsed_offset);
   } else {
@@ -148,6 +149,9 @@ void drive_map(MapRunSetup setup, Distributed& dist, const Distributed::LocalEva
     io::MapFile map = io::map_from_archive(archive, info);
     map.genome_dim = setup.genome_dim;
     map.rng_state = state.rng_state;
+    if (!state.emitter_state.empty()) {
+      map.emitter_state = state.emitter_state;
+    }
     std::string csv = kStatsHeader;
     for (const auto& r : rows) {
       csv += r;
@@ -170,6 +174,7 @@ void drive_map(MapRunSetup setup, Distributed& dist, const Distributed::LocalEva
   while (me.num_evaluations() < setup.budget) {
     // the state before this generation: what a checkpoint holds if the batch is interrupted
     const std::string rng_before = me.rng().state();
+    const std::string emitter_before = me.emitter().state();
     const qd::Batch batch = me.ask(setup.budget - me.num_evaluations());
     evaluations.assign(batch.size(), qd::Evaluation{});
     const bool complete =
@@ -177,6 +182,7 @@ void drive_map(MapRunSetup setup, Distributed& dist, const Distributed::LocalEva
     if (!complete || stop.load()) {
       qd::MapElitesState state;
       state.rng_state = rng_before;
+      state.emitter_state = emitter_before;
       state.num_evaluations = batch.first_evaluation_index;
       state.num_generations = me.num_generations();
       me.archive().for_each_elite([&](const qd::Elite& e) { state.elites.push_back(e); });

@@ -4,6 +4,7 @@ add_dependencies(cli_test ite)
 ite_add_test(NAME map_cli_test SOURCES map_cli_test.cpp LIBS ite::io nlohmann_json::nlohmann_json
              LABELS integration)
 add_dependencies(map_cli_test ite)
+target_compile_definitions(map_cli_test PRIVATE ITE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 ite_add_test(NAME adapt_cli_test SOURCES adapt_cli_test.cpp LIBS ite::core nlohmann_json::nlohmann_json
              LABELS integration)
 add_dependencies(adapt_cli_test ite)

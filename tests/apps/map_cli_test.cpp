@@ -45,6 +45,11 @@ fs::path small_config() {
   return path;
 }
 
+/// the path `fresh(name)` gives, without removing it
+fs::path fresh_path(const std::string& name) {
+  return fs::temp_directory_path() / ("ite_map_test_" + std::to_string(getpid()) + "_" + name);
+}
+
 std::vector<ite::qd::Elite> elites(const fs::path& dir) { return ite::io::read_map(dir).elites; }
 
 TEST(MapCliTest, TheMapDoesNotDependOnTheThreadCount) {
@@ -73,15 +78,29 @@ TEST(MapCliTest, TheMapDoesNotDependOnTheThreadCount) {
   EXPECT_TRUE(fs::exists(a / "config.toml"));
 }
 
-TEST(MapCliTest, ResumeAfterSigkillEqualsTheUninterruptedRun) {
-  const auto straight = fresh("straight");
-  ASSERT_EQ(run_cli("map --config " + small_config().string() + " --out " + straight.string() +
+/// the small run with CMA-ME emitters (5 CMA-ES of lambda 10 share each batch of 50)
+fs::path cma_me_config() {
+  const auto path = fs::temp_directory_path() /
+                    ("ite_map_test_" + std::to_string(getpid()) + "_cma_me.toml");
+  std::ofstream(path) << "[map]\nevaluations = 300\nseed = 11\ncheckpoint_every = 1\n"
+                         "[map_elites]\nnum_random_init = 50\nbatch_size = 50\n"
+                         "[evaluation]\nduration_s = 1.0\n"
+                         "[emitter]\ntype = \"cma_me\"\nsigma0 = 0.2\nlambda = 10\n";
+  return path;
+}
+
+/// runs `config` straight, and again killed with SIGKILL after its first checkpoints and
+/// resumed: both maps must be the same
+void expect_resume_after_sigkill_equals_the_uninterrupted_run(const fs::path& config,
+                                                             const std::string& name) {
+  const auto straight = fresh(name + "_straight");
+  ASSERT_EQ(run_cli("map --config " + config.string() + " --out " + straight.string() +
                     " --quiet")
                 .exit_code,
             0);
-  const auto killed = fresh("killed");
-  const std::string cmd = std::string(ITE_CLI_PATH) + " map --config " +
-                          small_config().string() + " --out " + killed.string() + " --quiet";
+  const auto killed = fresh(name + "_killed");
+  const std::string cmd = std::string(ITE_CLI_PATH) + " map --config " + config.string() +
+                          " --out " + killed.string() + " --quiet";
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
@@ -107,6 +126,89 @@ TEST(MapCliTest, ResumeAfterSigkillEqualsTheUninterruptedRun) {
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   EXPECT_EQ(elites(killed), elites(straight));
   EXPECT_EQ(ite::io::read_map(killed).info.num_evaluations, 300u);
+  EXPECT_EQ(ite::io::read_map(killed).emitter_state, ite::io::read_map(straight).emitter_state);
+}
+
+TEST(MapCliTest, ResumeAfterSigkillEqualsTheUninterruptedRun) {
+  expect_resume_after_sigkill_equals_the_uninterrupted_run(small_config(), "sampled");
+  // the paper's emitter is stateless: its checkpoints hold no emitter state
+  EXPECT_FALSE(ite::io::read_map(fresh_path("sampled_straight")).emitter_state.has_value());
+}
+
+TEST(MapCliTest, ACmaMeRunResumedAfterSigkillEqualsTheUninterruptedRun) {
+  expect_resume_after_sigkill_equals_the_uninterrupted_run(cma_me_config(), "cma_me");
+  const auto map = ite::io::read_map(fresh_path("cma_me_straight"));
+  ASSERT_TRUE(map.emitter_state.has_value());
+  EXPECT_THAT(*map.emitter_state, testing::StartsWith("multi 1 5 "));
+  EXPECT_EQ(map.info.emitter, "cma_me(sigma0=0.2, lambda=10) x 5");
+  const CliRun info = run_cli("map info " + fresh_path("cma_me_straight").string() + " --json");
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  EXPECT_EQ(nlohmann::json::parse(info.out)["emitter"], "cma_me(sigma0=0.2, lambda=10) x 5");
+}
+
+TEST(MapCliTest, AMultiEmitterBanditRunRecordsItsEmitterSetAndResumes) {
+  const auto cfg = fs::temp_directory_path() /
+                   ("ite_map_test_" + std::to_string(getpid()) + "_multi.toml");
+  std::ofstream(cfg) << "[map]\nseed = 5\ncheckpoint_every = 1\n"
+                        "[map_elites]\nnum_random_init = 50\nbatch_size = 40\n"
+                        "[evaluation]\nduration_s = 1.0\n"
+                        "[emitter]\ntype = \"multi\"\nallocation = \"bandit\"\n"
+                        "[[emitter.children]]\ntype = \"iso_line\"\nselector = \"curiosity\"\n"
+                        "[[emitter.children]]\ntype = \"cma_me\"\nsigma0 = 0.15\n";
+  const auto dir = fresh("multi");
+  ASSERT_EQ(run_cli("map --config " + cfg.string() + " --out " + dir.string() +
+                    " --quiet --evals 130")
+                .exit_code,
+            0);
+  ASSERT_EQ(run_cli("map --resume " + dir.string() + " --quiet --evals 250").exit_code, 0);
+  const auto straight = fresh("multi_straight");
+  ASSERT_EQ(run_cli("map --config " + cfg.string() + " --out " + straight.string() +
+                    " --quiet --evals 250")
+                .exit_code,
+            0);
+  EXPECT_EQ(elites(dir), elites(straight));
+  const auto map = ite::io::read_map(dir);
+  EXPECT_EQ(map.emitter_state, ite::io::read_map(straight).emitter_state);
+  EXPECT_EQ(map.info.emitter,
+            "multi(bandit num_active=1 exploration=1: iso_line(iso_stddev=0.01, line_stddev=0.2, "
+            "selector=curiosity, tournament_size=2), cma_me(sigma0=0.15, lambda=14))");
+}
+
+TEST(MapCliTest, EmitterConfigErrorsNameTheFileKeyAndExpectation) {
+  const auto dir = fresh("bad_emitter");
+  const auto cfg = fs::temp_directory_path() /
+                   ("ite_map_test_" + std::to_string(getpid()) + "_bad_emitter.toml");
+  const auto run_with = [&](const std::string& text) {
+    std::ofstream(cfg) << text;
+    return run_cli("map --config " + cfg.string() + " --out " + dir.string() + " --evals 10");
+  };
+  CliRun r = run_with("[emitter]\ntype = \"cma_es\"\n");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("emitter.type = cma_es, expected 'sampled', 'polynomial', "
+                               "'iso_line', 'cma_me' or 'multi'"));
+  r = run_with("[emitter]\ntype = \"multi\"\n[[emitter.children]]\ntype = \"cma_me\"\n"
+               "sigma = 0.2\n");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr(cfg.string() + ":5: unknown key 'emitter.children[0].sigma'"));
+  r = run_with("[emitter]\ntype = \"multi\"\n");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("emitter.children = [], expected at least one child"));
+  r = run_with("[emitter]\ntype = \"cma_me\"\nselector = \"curiosity\"\n");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("emitter.selector = 'curiosity', expected 'uniform' with type "
+                               "'cma_me'"));
+  r = run_with("[emitter]\nallocation = \"greedy\"\n");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("emitter.allocation = 'greedy', expected 'fixed' or 'bandit'"));
+  r = run_with("[emitter]\ntype = \"multi\"\nshares = [1.0]\n[[emitter.children]]\n"
+               "type = \"iso_line\"\n[[emitter.children]]\ntype = \"cma_me\"\n");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("shares has 1 entries, expected one per child emitter (2)"));
+  // the shipped config lists every key with its default and loads as is
+  const CliRun shipped = run_cli("map --config " + std::string(ITE_SOURCE_DIR) +
+                                 "/configs/map_hexapod.toml --out " + dir.string() +
+                                 " --evals 5 --quiet");
+  EXPECT_EQ(shipped.exit_code, 0) << shipped.err;
 }
 
 TEST(MapCliTest, SigintWritesACheckpointThatResumesToTheSameMap) {
