@@ -1,5 +1,7 @@
 #include "apps/ite/map_run.hpp"
 
+#include <sys/resource.h>
+#include <sys/time.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -25,31 +27,52 @@ extern "C" void on_stop_signal(int /*signal*/) { g_stop_requested.store(true); }
 
 const char* kStatsHeader =
     "generation,evaluations,batch_size,invalid,new,improved,elites,coverage,best,mean,qd_score,"
-    "elapsed_s\n";
+    "elapsed_s,cpu_s\n";
 
-std::string stats_row(const qd::GenerationStats& g, double elapsed_s) {
-  return fmt::format("{},{},{},{},{},{},{},{:.6f},{:.6f},{:.6f},{:.4f},{:.3f}\n", g.generation,
-                     g.num_evaluations, g.batch_size, g.num_invalid, g.num_new, g.num_improved,
-                     g.archive.num_elites, g.archive.coverage, g.archive.best_fitness,
-                     g.archive.mean_fitness, g.archive.qd_score, elapsed_s);
+std::string stats_row(const qd::GenerationStats& g, double elapsed_s, double cpu_s) {
+  return fmt::format("{},{},{},{},{},{},{},{:.6f},{:.6f},{:.6f},{:.4f},{:.3f},{:.3f}\n",
+                     g.generation, g.num_evaluations, g.batch_size, g.num_invalid, g.num_new,
+                     g.num_improved, g.archive.num_elites, g.archive.coverage,
+                     g.archive.best_fitness, g.archive.mean_fitness, g.archive.qd_score,
+                     elapsed_s, cpu_s);
 }
 
-/// the stats rows of a run directory up to (and including) `generations`
+/// CPU time (user + system, all threads) of this process so far, s
+double process_cpu_s() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  const auto seconds = [](const timeval& t) {
+    return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+  };
+  return seconds(u.ru_utime) + seconds(u.ru_stime);
+}
+
+/// The stats rows of a run directory up to (and including) `generations`, with the wall and CPU
+/// time of the last one. Runs written before the cpu_s column get an empty cpu_s (and count CPU
+/// time from 0 on resume).
 std::vector<std::string> read_stats_rows(const std::filesystem::path& path,
-                                         std::uint64_t generations, double& elapsed_s) {
+                                         std::uint64_t generations, double& elapsed_s,
+                                         double& cpu_s) {
   std::vector<std::string> rows;
   std::ifstream in(path);
   std::string line;
   std::getline(in, line);  // the header
+  const bool has_cpu = line.size() >= 6 && line.substr(line.size() - 6) == ",cpu_s";
   while (rows.size() < generations && std::getline(in, line) && !line.empty()) {
-    const auto comma = line.rfind(',');
+    const auto last = line.rfind(',');
+    const auto before = has_cpu && last != std::string::npos ? line.rfind(',', last - 1) : last;
     try {
-      elapsed_s = std::stod(line.substr(comma + 1));
+      if (has_cpu) {
+        elapsed_s = std::stod(line.substr(before + 1, last - before - 1));
+        cpu_s = std::stod(line.substr(last + 1));
+      } else {
+        elapsed_s = std::stod(line.substr(last + 1));
+      }
     } catch (const std::exception&) {
-      throw IoError(fmt::format("{}: row {}: '{}' has no elapsed_s at its end", path.string(),
-                                rows.size() + 2, line));
+      throw IoError(fmt::format("{}: row {}: '{}' does not end with {}", path.string(),
+                                rows.size() + 2, line, has_cpu ? "elapsed_s,cpu_s" : "elapsed_s"));
     }
-    rows.push_back(line + "\n");
+    rows.push_back(has_cpu ? line + "\n" : line + ",\n");
   }
   return rows;
 }
@@ -122,8 +145,11 @@ void drive_map(MapRunSetup setup, Distributed& dist, const Distributed::LocalEva
   const std::filesystem::path& dir = setup.dir;
   const qd::CellSpace cells = setup.checkpoint ? setup.checkpoint->cells : setup.make_cells();
   qd::MapElites me(setup.map_elites, cells, std::move(setup.emitter));
+  // CPU time of this process (all its threads; with MPI, rank 0's only), from here as elapsed_s
+  const double cpu_start = process_cpu_s();
   std::vector<std::string> rows;
   double elapsed_offset = 0.0;
+  double cpu_offset = 0.0;
   if (setup.checkpoint) {
     qd::MapElitesState state;
     state.elites = setup.checkpoint->elites;
@@ -132,7 +158,7 @@ void drive_map(MapRunSetup setup, Distributed& dist, const Distributed::LocalEva
     state.num_generations = setup.checkpoint->info.num_generations;
     state.emitter_state = setup.checkpoint->emitter_state.value_or("");
     me.restore_state(state);
-    rows = read_stats_rows(dir / "stats.csv", state.num_generations, elapsed_offset);
+    rows = read_stats_rows(dir / "stats.csv", state.num_generations, elapsed_offset, cpu_offset);
   } else {
     std::filesystem::create_directories(dir);
     write_file_atomically(dir / "config.toml", setup.config_toml);
@@ -197,7 +223,8 @@ void drive_map(MapRunSetup setup, Distributed& dist, const Distributed::LocalEva
     }
     (void)me.tell(batch, evaluations);
     const qd::GenerationStats& g = me.history().back();
-    rows.push_back(stats_row(g, elapsed_offset + g.elapsed_s));
+    rows.push_back(stats_row(g, elapsed_offset + g.elapsed_s,
+                             cpu_offset + process_cpu_s() - cpu_start));
     const bool last = me.num_evaluations() >= setup.budget;
     if (me.num_generations() % static_cast<std::uint64_t>(setup.checkpoint_every) == 0 || last) {
       save(me.state());

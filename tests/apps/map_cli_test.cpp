@@ -67,14 +67,21 @@ TEST(MapCliTest, TheMapDoesNotDependOnTheThreadCount) {
   const auto info = ite::io::read_map(a).info;
   EXPECT_EQ(info.num_evaluations, 300u);
   EXPECT_EQ(info.seed, 11u);
-  // one stats row per generation: 50 + 5 x 50
+  // one stats row per generation: 50 + 5 x 50, each ending with the wall and CPU time so far
   std::ifstream stats(a / "stats.csv");
   std::string line;
-  int rows = -1;
+  std::getline(stats, line);
+  EXPECT_THAT(line, testing::EndsWith(",elapsed_s,cpu_s"));
+  int rows = 0;
+  double last_cpu = 0.0;
   while (std::getline(stats, line)) {
     ++rows;
+    const double cpu = std::stod(line.substr(line.rfind(',') + 1));
+    EXPECT_GE(cpu, last_cpu) << line;
+    last_cpu = cpu;
   }
   EXPECT_EQ(rows, 6);
+  EXPECT_GT(last_cpu, 0.0) << "the run's evaluations took CPU time";
   EXPECT_TRUE(fs::exists(a / "config.toml"));
 }
 
