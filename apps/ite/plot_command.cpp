@@ -13,7 +13,9 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <toml++/toml.h>
 #include <unistd.h>
+#include <utility>
 #include <vector>
 
 #include "apps/ite/arm_commands.hpp"
@@ -400,11 +402,380 @@ void run_plot_progress(const PlotProgressOptions& opt) {
   fmt::print("ite plot progress: {} -> {}\n", stats.string(), out);
 }
 
+// ---- ite plot compare -------------------------------------------------------------------------
+
+struct PlotCompareOptions {
+  std::vector<std::string> run_dirs;
+  std::vector<std::string> labels;  ///< NAME=DIR
+  std::string group{"name"};        ///< name | emitter
+  std::string out{"compare.png"};
+  bool paper{false};
+};
+
+/// One `ite map` run as the comparison sees it: its stats rows and what its header says.
+struct CompareRun {
+  std::string dir;      ///< as given
+  std::string name;     ///< the directory's name
+  std::string group;    ///< the legend label its seeds share
+  std::string emitter;  ///< map.toml's [map] emitter, else config.toml's [emitter] type
+  std::string robot;
+  double qd_score_offset{-1.0};
+  std::string offset_source;
+  std::vector<std::int64_t> generations;
+  std::vector<std::int64_t> evaluations;
+  std::vector<std::int64_t> elites;
+  std::vector<double> coverage;  ///< fraction
+  std::vector<double> best;
+  std::vector<double> qd_score;
+  std::vector<double> elapsed_s;
+  std::vector<double> cpu_s;  ///< empty when the run has no complete cpu_s column
+  std::string no_cpu_reason;  ///< why cpu_s is empty
+};
+
+std::vector<std::string> split_csv_line(const std::string& line) {
+  std::vector<std::string> f;
+  std::string v;
+  std::stringstream ss(line);
+  while (std::getline(ss, v, ',')) {
+    f.push_back(v);
+  }
+  if (!line.empty() && line.back() == ',') {
+    f.emplace_back();  // a trailing empty field (a resumed run's empty cpu_s)
+  }
+  return f;
+}
+
+/// The run directory's name with a trailing seed suffix `_sN` removed: `sampled_s2` -> `sampled`.
+std::string strip_seed_suffix(const std::string& name) {
+  const std::size_t us = name.rfind("_s");
+  if (us == std::string::npos || us == 0 || us + 2 == name.size()) {
+    return name;
+  }
+  const bool digits = std::all_of(name.begin() + static_cast<std::ptrdiff_t>(us) + 2, name.end(),
+                                  [](char c) { return c >= '0' && c <= '9'; });
+  return digits ? name.substr(0, us) : name;
+}
+
+std::optional<toml::table> parse_run_toml(const fs::path& path) {
+  if (!fs::is_regular_file(path)) {
+    return std::nullopt;
+  }
+  try {
+    return toml::parse_file(path.string());
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(fmt::format("{}:{}: {}", path.string(), e.source().begin.line,
+                                  e.description()));
+  }
+}
+
+/// Reads RUN/stats.csv (the columns by name) and what RUN/map.toml or RUN/config.toml say about
+/// the run; every failure names the file (and the column or line).
+CompareRun read_compare_run(const std::string& dir) {
+  if (!fs::is_directory(dir)) {
+    throw ConfigError(fmt::format("{}: not a directory (expected the run directory of `ite map`)",
+                                  dir));
+  }
+  const fs::path stats = fs::path(dir) / "stats.csv";
+  if (!fs::is_regular_file(stats)) {
+    throw ConfigError(fmt::format("{}: no stats.csv (expected the run directory of `ite map`)",
+                                  dir));
+  }
+  CompareRun run;
+  run.dir = dir;
+  run.name = fs::weakly_canonical(fs::absolute(dir)).filename().string();
+  std::ifstream in(stats);
+  std::string line;
+  if (!in || !std::getline(in, line)) {
+    throw ConfigError(fmt::format("{}: empty file, expected the stats.csv of `ite map`",
+                                  stats.string()));
+  }
+  const std::vector<std::string> header = split_csv_line(line);
+  auto find = [&](const std::string& name) -> std::optional<std::size_t> {
+    const auto it = std::find(header.begin(), header.end(), name);
+    return it == header.end() ? std::nullopt
+                              : std::optional<std::size_t>(static_cast<std::size_t>(
+                                    it - header.begin()));
+  };
+  auto column = [&](const std::string& name) {
+    const std::optional<std::size_t> c = find(name);
+    if (!c) {
+      throw ConfigError(fmt::format("{}: no '{}' column (expected the stats.csv of `ite map`: "
+                                    "generation,evaluations,...,coverage,best,mean,qd_score,"
+                                    "elapsed_s[,cpu_s])",
+                                    stats.string(), name));
+    }
+    return *c;
+  };
+  const std::size_t c_gen = column("generation");
+  const std::size_t c_ev = column("evaluations");
+  const std::size_t c_el = column("elites");
+  const std::size_t c_cov = column("coverage");
+  const std::size_t c_best = column("best");
+  const std::size_t c_qd = column("qd_score");
+  const std::size_t c_wall = column("elapsed_s");
+  const std::optional<std::size_t> c_cpu = find("cpu_s");
+  bool cpu_complete = c_cpu.has_value();
+  std::vector<double> cpu;
+  int line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty()) {
+      continue;
+    }
+    const std::vector<std::string> f = split_csv_line(line);
+    if (f.size() != header.size()) {
+      throw IoError(fmt::format("{}:{}: {} fields, expected {} as in the header",
+                                stats.string(), line_no, f.size(), header.size()));
+    }
+    auto number = [&](std::size_t c) {
+      try {
+        std::size_t used = 0;
+        const double v = std::stod(f[c], &used);
+        if (used != f[c].size() || !std::isfinite(v)) {
+          throw std::invalid_argument("trailing text");
+        }
+        return v;
+      } catch (const std::exception&) {
+        throw IoError(fmt::format("{}:{}: column '{}' is '{}', expected a number",
+                                  stats.string(), line_no, header[c], f[c]));
+      }
+    };
+    run.generations.push_back(static_cast<std::int64_t>(number(c_gen)));
+    run.evaluations.push_back(static_cast<std::int64_t>(number(c_ev)));
+    run.elites.push_back(static_cast<std::int64_t>(number(c_el)));
+    run.coverage.push_back(number(c_cov));
+    run.best.push_back(number(c_best));
+    run.qd_score.push_back(number(c_qd));
+    run.elapsed_s.push_back(number(c_wall));
+    if (c_cpu && f[*c_cpu].empty()) {
+      cpu_complete = false;  // rows from before the column: CPU time counts from the resume
+    } else if (c_cpu) {
+      cpu.push_back(number(*c_cpu));
+    }
+    if (run.evaluations.size() > 1 &&
+        run.evaluations.back() < run.evaluations[run.evaluations.size() - 2]) {
+      throw IoError(fmt::format("{}:{}: evaluations {} after {}, expected them in order",
+                                stats.string(), line_no, run.evaluations.back(),
+                                run.evaluations[run.evaluations.size() - 2]));
+    }
+  }
+  if (run.evaluations.empty()) {
+    throw ConfigError(fmt::format("{}: no generations recorded yet", stats.string()));
+  }
+  if (cpu_complete) {
+    run.cpu_s = std::move(cpu);
+  } else {
+    run.no_cpu_reason = c_cpu ? "cpu_s empty in rows from before the column (a resumed run)"
+                              : "no cpu_s column (a run from before it)";
+  }
+
+  // the header: emitter, robot and the archive's QD-score offset (map.toml, else config.toml)
+  const std::optional<toml::table> map = parse_run_toml(fs::path(dir) / "map.toml");
+  const std::optional<toml::table> config = parse_run_toml(fs::path(dir) / "config.toml");
+  if (map) {
+    run.emitter = (*map)["map"]["emitter"].value_or(std::string{});
+    run.robot = (*map)["map"]["robot"].value_or(std::string{});
+  }
+  if (config && run.emitter.empty()) {
+    run.emitter = (*config)["emitter"]["type"].value_or(std::string{});
+  }
+  if (config && run.robot.empty()) {
+    run.robot = (*config)["map"]["robot"].value_or(std::string{});
+  }
+  run.emitter = run.emitter.empty() ? "unknown" : run.emitter;
+  run.robot = run.robot.empty() ? "hexapod" : run.robot;
+  run.offset_source = "default";
+  for (const auto& [t, file] : {std::pair{&map, "map.toml"}, std::pair{&config, "config.toml"}}) {
+    if (*t) {
+      if (const std::optional<double> o = (**t)["archive"]["qd_score_offset"].value<double>()) {
+        run.qd_score_offset = *o;
+        run.offset_source = file;
+        break;
+      }
+    }
+  }
+  return run;
+}
+
+/// The sum of fitness over the elites of stats row `i`: QD-score with offset 0.
+double fitness_sum(const CompareRun& r, std::size_t i) {
+  return r.qd_score[i] + static_cast<double>(r.elites[i]) * r.qd_score_offset;
+}
+
+/// True when `inner` is `outer` or inside it (both made absolute and normal).
+bool is_inside(const fs::path& inner, const fs::path& outer) {
+  const fs::path a = fs::weakly_canonical(fs::absolute(inner));
+  const fs::path b = fs::weakly_canonical(fs::absolute(outer));
+  auto ai = a.begin();
+  for (auto bi = b.begin(); bi != b.end(); ++bi, ++ai) {
+    if (bi->empty()) {
+      continue;  // a trailing separator
+    }
+    if (ai == a.end() || *ai != *bi) {
+      return false;
+    }
+  }
+  return true;
+}
+
+void run_plot_compare(const PlotCompareOptions& opt) {
+  check_out_file(opt.out, "--out");
+  const fs::path out(opt.out);
+  // the figure as PNG and SVG (and the --out format, if another), the table beside it
+  std::vector<std::string> figures{fs::path(out).replace_extension(".png").string(),
+                                   fs::path(out).replace_extension(".svg").string()};
+  if (out.extension() == ".pdf") {
+    figures.push_back(out.string());
+  }
+  const std::string table = fs::path(out).replace_extension(".csv").string();
+
+  std::vector<CompareRun> runs;
+  for (const std::string& dir : opt.run_dirs) {
+    for (const CompareRun& r : runs) {
+      if (fs::weakly_canonical(fs::absolute(r.dir)) == fs::weakly_canonical(fs::absolute(dir))) {
+        throw ConfigError(fmt::format("{}: given twice (as {} and {})", dir, r.dir, dir));
+      }
+    }
+    runs.push_back(read_compare_run(dir));
+  }
+  for (const CompareRun& r : runs) {
+    std::vector<std::string> outputs = figures;
+    outputs.push_back(table);
+    for (const std::string& f : outputs) {
+      if (is_inside(f, r.dir)) {
+        throw ConfigError(fmt::format("--out {}: writes {} inside the run directory {}; write "
+                                      "the comparison elsewhere",
+                                      opt.out, f, r.dir));
+      }
+    }
+  }
+  // groups: the directory name without its seed suffix, or the emitter; --label overrides
+  if (opt.group != "name" && opt.group != "emitter") {
+    throw ConfigError(fmt::format("--group {}: expected name or emitter", opt.group));
+  }
+  for (CompareRun& r : runs) {
+    r.group = opt.group == "emitter" ? r.emitter : strip_seed_suffix(r.name);
+  }
+  for (const std::string& l : opt.labels) {
+    const std::size_t eq = l.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == l.size()) {
+      throw ConfigError(fmt::format("--label {}: expected NAME=DIR", l));
+    }
+    const fs::path dir = fs::weakly_canonical(fs::absolute(l.substr(eq + 1)));
+    bool found = false;
+    for (CompareRun& r : runs) {
+      if (fs::weakly_canonical(fs::absolute(r.dir)) == dir) {
+        r.group = l.substr(0, eq);
+        found = true;
+      }
+    }
+    if (!found) {
+      throw ConfigError(fmt::format("--label {}: {} is not one of the runs compared",
+                                    l, l.substr(eq + 1)));
+    }
+  }
+  if (opt.paper) {
+    for (const CompareRun& r : runs) {
+      if (r.robot != "hexapod") {
+        throw ConfigError(fmt::format("--paper: {} is a map of the {}; the paper's numbers are "
+                                      "the hexapod's",
+                                      r.dir, r.robot));
+      }
+    }
+  }
+
+  // the CPU-time row: runs with a complete cpu_s; if none has one, wall-clock time for all
+  const bool any_cpu = std::any_of(runs.begin(), runs.end(),
+                                   [](const CompareRun& r) { return !r.cpu_s.empty(); });
+  std::vector<std::string> notes;
+  for (const CompareRun& r : runs) {
+    if (r.cpu_s.empty()) {
+      notes.push_back(fmt::format("{}: {}{}", r.name, r.no_cpu_reason,
+                                  any_cpu ? ", not in the CPU-time row" : ""));
+    }
+    if (r.offset_source == "default") {
+      notes.push_back(fmt::format("{}: no qd_score_offset in map.toml or config.toml, took {}",
+                                  r.name, r.qd_score_offset));
+    }
+  }
+  if (!any_cpu) {
+    notes.push_back("no run has cpu_s: the bottom row is against wall-clock time (elapsed_s)");
+  }
+
+  // CSV text fields (a group or emitter may hold commas)
+  auto quoted = [](const std::string& s) {
+    std::string q = "\"";
+    for (const char c : s) {
+      q += c == '"' ? std::string("\"\"") : std::string(1, c);
+    }
+    return q + "\"";
+  };
+  std::string data = "group,run,evaluations,coverage_pct,fitness_sum,best,hours\n";
+  for (const CompareRun& r : runs) {
+    for (std::size_t i = 0; i < r.evaluations.size(); ++i) {
+      const double s = any_cpu ? (r.cpu_s.empty() ? std::nan("") : r.cpu_s[i]) : r.elapsed_s[i];
+      data += fmt::format("{},{},{},{:.6g},{:.8g},{:.8g},{}\n", quoted(r.group), quoted(r.name),
+                          r.evaluations[i], 100.0 * r.coverage[i], fitness_sum(r, i), r.best[i],
+                          std::isnan(s) ? std::string{} : fmt::format("{:.6g}", s / 3600.0));
+    }
+  }
+
+  // the table: each run's last stats row
+  std::string csv = "run,run_dir,group,emitter,generation,evaluations,elites,coverage_pct,"
+                    "fitness_sum,best,qd_score,qd_score_offset,cpu_h,wall_h\n";
+  fmt::print("{:<24} {:>12} {:>9} {:>12} {:>7} {:>9}  {}\n", "run", "evaluations", "coverage",
+             "fitness sum", "best", "CPU h", "group");
+  for (const CompareRun& r : runs) {
+    const std::size_t i = r.evaluations.size() - 1;
+    const std::string cpu_h = r.cpu_s.empty() ? "" : fmt::format("{:.4f}", r.cpu_s[i] / 3600.0);
+    csv += fmt::format("{},{},{},{},{},{},{},{:.6f},{:.4f},{:.6f},{:.4f},{},{},{:.4f}\n",
+                       quoted(r.name), quoted(r.dir), quoted(r.group), quoted(r.emitter),
+                       r.generations[i], r.evaluations[i], r.elites[i], 100.0 * r.coverage[i],
+                       fitness_sum(r, i), r.best[i], r.qd_score[i], r.qd_score_offset, cpu_h,
+                       r.elapsed_s[i] / 3600.0);
+    fmt::print("{:<24} {:>12} {:>8.1f}% {:>12.1f} {:>7.4g} {:>9}  {}\n", r.name,
+               r.evaluations[i], 100.0 * r.coverage[i], fitness_sum(r, i), r.best[i],
+               cpu_h.empty() ? "-" : fmt::format("{:.3f}", r.cpu_s[i] / 3600.0), r.group);
+  }
+  for (const std::string& n : notes) {
+    fmt::print("note: {}\n", n);
+  }
+
+  const ScratchDir scratch;
+  const fs::path data_path = scratch.path() / "runs.csv";
+  write_file_atomically(data_path, data);
+  std::vector<std::string> args{"--data", data_path.string(), "--time",
+                                any_cpu ? "cpu" : "wall"};
+  for (const std::string& f : figures) {
+    args.push_back("--out");
+    args.push_back(f);
+  }
+  for (const std::string& n : notes) {
+    args.push_back("--note");
+    args.push_back(n);
+  }
+  if (opt.paper) {
+    args.push_back("--paper");
+  }
+  if (std::all_of(runs.begin(), runs.end(),
+                  [](const CompareRun& r) { return r.robot == "hexapod"; })) {
+    args.push_back("--fitness-unit=m");  // the hexapod's fitness: distance walked
+  }
+  run_figure_script("compare.py", args);
+  write_file_atomically(table, csv);
+  std::string written;
+  for (const std::string& f : figures) {
+    written += f + ", ";
+  }
+  fmt::print("ite plot compare: {} runs -> {}{}\n", runs.size(), written, table);
+}
+
 }  // namespace
 
 void add_plot_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
-      "plot", "Figures (PNG/SVG/PDF, matplotlib): maps, adaptations, map-run progress");
+      "plot", "Figures (PNG/SVG/PDF, matplotlib): maps, adaptations, map-run progress, comparisons "
+              "of map runs");
   cmd->require_subcommand(1);
 
   auto map_opt = std::make_shared<PlotMapOptions>();
@@ -431,6 +802,28 @@ void add_plot_command(CLI::App& app) {
   p->add_option("run_dir", prog_opt->run_dir, "the run directory (with stats.csv)")->required();
   p->add_option("--out", prog_opt->out, "figure file (default RUN_DIR/progress.png)");
   p->callback([prog_opt] { run_plot_progress(*prog_opt); });
+
+  auto cmp_opt = std::make_shared<PlotCompareOptions>();
+  CLI::App* c = cmd->add_subcommand(
+      "compare", "Several `ite map` runs in one figure: coverage, fitness sum over the elites and "
+                 "best fitness against evaluations and against CPU time; seeds of a group as "
+                 "median and min-max range; the last rows as a table (stdout and FILE.csv)");
+  c->add_option("run_dirs", cmp_opt->run_dirs, "run directories (each with stats.csv)")
+      ->required();
+  c->add_option("--out", cmp_opt->out,
+                "figure file: FILE.png and FILE.svg are written (also FILE.pdf when given), and "
+                "the table as FILE.csv")
+      ->capture_default_str();
+  c->add_option("--group", cmp_opt->group,
+                "group runs (seeds) by the directory name without its _sN suffix (name) or by the "
+                "emitter the run's header records (emitter)")
+      ->capture_default_str();
+  c->add_option("--label", cmp_opt->labels,
+                "NAME=DIR: put run DIR in the group NAME (repeatable; overrides --group)");
+  c->add_flag("--paper", cmp_opt->paper,
+              "reference lines: the paper's hexapod maps at 40 M evaluations (coverage 84 %, best "
+              "2.1-2.3 m, fitness sum 16,000-16,350)");
+  c->callback([cmp_opt] { run_plot_compare(*cmp_opt); });
 }
 
 }  // namespace ite::app

@@ -8,9 +8,11 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <unistd.h>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -48,6 +50,53 @@ void expect_svg(const fs::path& p) {
   const std::string s = read_file(p);
   EXPECT_THAT(s, HasSubstr("<svg")) << p;
   EXPECT_THAT(s, HasSubstr("</svg>")) << p;
+}
+
+/// The fields of one CSV line (double-quoted fields may hold commas).
+std::vector<std::string> csv_fields(const std::string& line) {
+  std::vector<std::string> f(1);
+  bool quoted = false;
+  for (const char c : line) {
+    if (c == '"') {
+      quoted = !quoted;
+    } else if (c == ',' && !quoted) {
+      f.emplace_back();
+    } else {
+      f.back() += c;
+    }
+  }
+  return f;
+}
+
+/// A CSV file as rows of column name -> field.
+std::vector<std::map<std::string, std::string>> read_csv(const fs::path& p) {
+  std::istringstream in(read_file(p));
+  std::string line;
+  std::getline(in, line);
+  const std::vector<std::string> header = csv_fields(line);
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(in, line)) {
+    if (line.empty()) {
+      continue;
+    }
+    const std::vector<std::string> f = csv_fields(line);
+    EXPECT_EQ(f.size(), header.size()) << p << ": " << line;
+    std::map<std::string, std::string> row;
+    for (std::size_t i = 0; i < header.size() && i < f.size(); ++i) {
+      row[header[i]] = f[i];
+    }
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+/// A small arm map run (no physics engine: well under a second).
+fs::path arm_run(const fs::path& dir, const std::string& name, int seed) {
+  const fs::path run = dir / name;
+  const CliRun r = run_cli("map --robot arm --evals 2000 --seed " + std::to_string(seed) +
+                           " --threads 1 --quiet --checkpoint-every 1 --out " + run.string());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return run;
 }
 
 TEST(PlotCliTest, MapFigureIsAPngOrSvgOfTheMap) {
@@ -131,6 +180,132 @@ TEST(PlotCliTest, ProgressFigureFromTheRunsStats) {
                            (dir / "progress.png").string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   expect_png(dir / "progress.png", 1000, 300);
+  fs::remove_all(dir);
+}
+
+// the table's numbers are each run's last stats row, the fitness sum QD-score + elites x offset
+TEST(PlotCliTest, CompareDrawsRunsAndTabulatesTheirLastStatsRows) {
+  constexpr double kArmQdScoreOffset = -3.0;  // the arm's archive: fitness >= -(pi/2)^2 rad^2
+  constexpr double kTolerance = 1e-3;         // the table's 4-6 decimals
+  const fs::path dir = scratch("compare");
+  const fs::path a1 = arm_run(dir, "poly_s1", 1);
+  const fs::path a2 = arm_run(dir, "poly_s2", 2);
+  const fs::path b1 = arm_run(dir, "other_s1", 3);
+  const fs::path out = dir / "figs" / "cmp.png";
+  const CliRun r = run_cli("plot compare " + a1.string() + " " + a2.string() + " " +
+                           b1.string() + " --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  expect_png(out, 1200, 700);
+  expect_svg(dir / "figs" / "cmp.svg");
+  EXPECT_THAT(r.out, HasSubstr("poly_s2"));
+  const auto table = read_csv(dir / "figs" / "cmp.csv");
+  ASSERT_EQ(table.size(), 3U);
+  const std::vector<std::pair<fs::path, std::string>> expected{
+      {a1, "poly"}, {a2, "poly"}, {b1, "other"}};
+  for (std::size_t k = 0; k < expected.size(); ++k) {
+    const auto& [run, group] = expected[k];
+    const auto stats = read_csv(run / "stats.csv");
+    ASSERT_FALSE(stats.empty());
+    const auto& last = stats.back();
+    const auto& row = table[k];
+    EXPECT_EQ(row.at("run"), run.filename().string());
+    EXPECT_EQ(row.at("group"), group);
+    EXPECT_EQ(row.at("emitter"), "polynomial");
+    EXPECT_EQ(row.at("evaluations"), last.at("evaluations"));
+    EXPECT_EQ(std::stoll(row.at("evaluations")), 2000);
+    EXPECT_EQ(row.at("elites"), last.at("elites"));
+    EXPECT_NEAR(std::stod(row.at("coverage_pct")), 100.0 * std::stod(last.at("coverage")),
+                kTolerance);
+    EXPECT_NEAR(std::stod(row.at("fitness_sum")),
+                std::stod(last.at("qd_score")) +
+                    kArmQdScoreOffset * std::stod(last.at("elites")),
+                kTolerance);
+    EXPECT_NEAR(std::stod(row.at("best")), std::stod(last.at("best")), kTolerance);
+    EXPECT_NEAR(std::stod(row.at("cpu_h")), std::stod(last.at("cpu_s")) / 3600.0, kTolerance);
+  }
+  // --group emitter puts all three in one group; --label renames one run's group
+  const CliRun g = run_cli("plot compare " + a1.string() + " " + b1.string() +
+                           " --group emitter --label solo=" + b1.string() + " --out " +
+                           (dir / "figs" / "g.svg").string());
+  ASSERT_EQ(g.exit_code, 0) << g.err;
+  const auto grouped = read_csv(dir / "figs" / "g.csv");
+  ASSERT_EQ(grouped.size(), 2U);
+  EXPECT_EQ(grouped[0].at("group"), "polynomial");
+  EXPECT_EQ(grouped[1].at("group"), "solo");
+  expect_png(dir / "figs" / "g.png", 1200, 700);
+  fs::remove_all(dir);
+}
+
+// a run from before the cpu_s column (the shipped map): against wall time, with a note
+TEST(PlotCliTest, CompareTakesRunsWithoutCpuTime) {
+  constexpr double kHexapodQdScoreOffset = -1.0;
+  constexpr double kTolerance = 1e-3;
+  const fs::path dir = scratch("compare_old");
+  const fs::path arm = arm_run(dir, "arm_s1", 1);
+  CliRun r = run_cli("plot compare " + kShippedMap + " --paper --out " +
+                     (dir / "old.png").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("hexapod_duty: no cpu_s column"));
+  EXPECT_THAT(r.out, HasSubstr("wall-clock time"));
+  expect_png(dir / "old.png", 1200, 700);
+  const auto table = read_csv(dir / "old.csv");
+  ASSERT_EQ(table.size(), 1U);
+  const auto last = read_csv(fs::path(kShippedMap) / "stats.csv").back();
+  EXPECT_EQ(table[0].at("evaluations"), last.at("evaluations"));
+  EXPECT_NEAR(std::stod(table[0].at("fitness_sum")),
+              std::stod(last.at("qd_score")) + kHexapodQdScoreOffset * std::stod(last.at("elites")),
+              kTolerance);
+  EXPECT_EQ(table[0].at("cpu_h"), "");
+  EXPECT_NEAR(std::stod(table[0].at("wall_h")), std::stod(last.at("elapsed_s")) / 3600.0,
+              kTolerance);
+  // beside a run with cpu_s, the old run is left out of the CPU-time row
+  r = run_cli("plot compare " + kShippedMap + " " + arm.string() + " --out " +
+              (dir / "mixed.png").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("not in the CPU-time row"));
+  // the paper's reference lines are the hexapod's
+  r = run_cli("plot compare " + arm.string() + " --paper --out " + (dir / "arm.png").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("is a map of the arm"));
+  fs::remove_all(dir);
+}
+
+TEST(PlotCliTest, CompareBadInputsNameTheFile) {
+  const fs::path dir = scratch("compare_errors");
+  const fs::path run = arm_run(dir, "arm_s1", 1);
+  const std::string out = " --out " + (dir / "cmp.png").string();
+  // a folder without stats.csv
+  fs::create_directories(dir / "empty");
+  CliRun r = run_cli("plot compare " + run.string() + " " + (dir / "empty").string() + out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr((dir / "empty").string() + ": no stats.csv"));
+  // a stats.csv without the best column
+  fs::create_directories(dir / "nobest");
+  std::string stats = read_file(run / "stats.csv");
+  stats.replace(stats.find(",best,"), 6, ",top,");
+  std::ofstream(dir / "nobest" / "stats.csv") << stats;
+  r = run_cli("plot compare " + (dir / "nobest").string() + out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr((dir / "nobest" / "stats.csv").string() + ": no 'best' column"));
+  // a damaged row (a data file, not the command, is wrong: exit code 1)
+  fs::create_directories(dir / "nan");
+  std::ofstream(dir / "nan" / "stats.csv")
+      << "generation,evaluations,batch_size,invalid,new,improved,elites,coverage,best,mean,"
+         "qd_score,elapsed_s,cpu_s\n1,400,400,0,10,0,10,0.001,x,0.1,20,1.0,2.0\n";
+  r = run_cli("plot compare " + (dir / "nan").string() + out);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("stats.csv:2: column 'best' is 'x', expected a number"));
+  // a figure (or its table) inside a run directory would sit among the run's files
+  r = run_cli("plot compare " + run.string() + " --out " + (run / "stats.png").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("inside the run directory"));
+  EXPECT_TRUE(fs::exists(run / "stats.csv"));
+  r = run_cli("plot compare " + run.string() + " --out " + (dir / "cmp.txt").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("cmp.txt: expected a file ending in .png, .svg or .pdf"));
+  r = run_cli("plot compare " + run.string() + " --label x=" + (dir / "empty").string() + out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("is not one of the runs compared"));
   fs::remove_all(dir);
 }
 
