@@ -714,7 +714,7 @@ void run_plot_compare(const PlotCompareOptions& opt) {
   for (const CompareRun& r : runs) {
     for (std::size_t i = 0; i < r.evaluations.size(); ++i) {
       const double s = any_cpu ? (r.cpu_s.empty() ? std::nan("") : r.cpu_s[i]) : r.elapsed_s[i];
-      data += fmt::format("{},{},{},{:.6g},{:.8g},{:.8g},{}\n", quoted(r.group), quoted(r.name),
+      data += fmt::format("{},{},{},{:.6g},{:.8g},{:.8g},{}\n", quoted(r.group), quoted(r.dir),
                           r.evaluations[i], 100.0 * r.coverage[i], fitness_sum(r, i), r.best[i],
                           std::isnan(s) ? std::string{} : fmt::format("{:.6g}", s / 3600.0));
     }
@@ -723,8 +723,12 @@ void run_plot_compare(const PlotCompareOptions& opt) {
   // the table: each run's last stats row
   std::string csv = "run,run_dir,group,emitter,generation,evaluations,elites,coverage_pct,"
                     "fitness_sum,best,qd_score,qd_score_offset,cpu_h,wall_h\n";
-  fmt::print("{:<24} {:>12} {:>9} {:>12} {:>7} {:>9}  {}\n", "run", "evaluations", "coverage",
-             "fitness sum", "best", "CPU h", "group");
+  std::size_t width = 3;
+  for (const CompareRun& r : runs) {
+    width = std::max(width, r.dir.size());
+  }
+  fmt::print("{:<{}} {:>12} {:>9} {:>12} {:>7} {:>9}  {}\n", "run", width, "evaluations",
+             "coverage", "fitness sum", "best", "CPU h", "group");
   for (const CompareRun& r : runs) {
     const std::size_t i = r.evaluations.size() - 1;
     const std::string cpu_h = r.cpu_s.empty() ? "" : fmt::format("{:.4f}", r.cpu_s[i] / 3600.0);
@@ -733,7 +737,7 @@ void run_plot_compare(const PlotCompareOptions& opt) {
                        r.generations[i], r.evaluations[i], r.elites[i], 100.0 * r.coverage[i],
                        fitness_sum(r, i), r.best[i], r.qd_score[i], r.qd_score_offset, cpu_h,
                        r.elapsed_s[i] / 3600.0);
-    fmt::print("{:<24} {:>12} {:>8.1f}% {:>12.1f} {:>7.4g} {:>9}  {}\n", r.name,
+    fmt::print("{:<{}} {:>12} {:>8.1f}% {:>12.1f} {:>7.4g} {:>9}  {}\n", r.dir, width,
                r.evaluations[i], 100.0 * r.coverage[i], fitness_sum(r, i), r.best[i],
                cpu_h.empty() ? "-" : fmt::format("{:.3f}", r.cpu_s[i] / 3600.0), r.group);
   }
@@ -767,7 +771,8 @@ void run_plot_compare(const PlotCompareOptions& opt) {
   for (const std::string& f : figures) {
     written += f + ", ";
   }
-  fmt::print("ite plot compare: {} runs -> {}{}\n", runs.size(), written, table);
+  fmt::print("ite plot compare: {} run{} -> {}{}\n", runs.size(), runs.size() == 1 ? "" : "s",
+             written, table);
 }
 
 }  // namespace
