@@ -1,12 +1,22 @@
 #include "ite/core/parallel.hpp"
 
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
 #include <memory>
 #include <stdexcept>
+#include <string>
+#include <thread>
 #include <vector>
+
+#include "ite/core/error.hpp"
 
 namespace ite {
 namespace {
@@ -97,6 +107,72 @@ TEST(WorkerPoolTest, AFailingStateConstructorIsReported) {
                  throw std::runtime_error("no simulator");
                })),
                std::runtime_error);
+}
+
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kUnderAsan = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kUnderAsan = true;
+#else
+constexpr bool kUnderAsan = false;
+#endif
+#else
+constexpr bool kUnderAsan = false;
+#endif
+
+/// Leaves this process 16 MB of address space beyond what it uses: a few thread stacks at most.
+void leave_room_for_few_threads() {
+  std::ifstream statm("/proc/self/statm");
+  long pages = 0;
+  statm >> pages;
+  rlimit limit{};
+  limit.rlim_cur = static_cast<rlim_t>(pages) * static_cast<rlim_t>(::sysconf(_SC_PAGESIZE))
+                   + (rlim_t{16} << 20);
+  limit.rlim_max = limit.rlim_cur;
+  ::setrlimit(RLIMIT_AS, &limit);
+}
+
+/// exit code 0 when `start()` throws ite::Error saying a worker thread could not start
+template <typename Start>
+[[noreturn]] void exit_with_start_outcome(Start start) {
+  leave_room_for_few_threads();
+  try {
+    start();
+  } catch (const Error& e) {
+    std::_Exit(std::string(e.what()).find("cannot start worker thread") != std::string::npos ? 0
+                                                                                            : 2);
+  }
+  std::_Exit(3);  // every thread started: the limit did not bite
+}
+
+TEST(WorkerPoolTest, AThreadThatCannotStartIsAnErrorNotACrashOrAHang) {
+  if (kUnderAsan) {
+    GTEST_SKIP() << "ASan's shadow memory does not fit under an address-space limit";
+  }
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(exit_with_start_outcome([] {
+                WorkerPool<int> pool(256, [] { return std::make_unique<int>(0); });
+              }),
+              testing::ExitedWithCode(0), "");
+}
+
+TEST(ParallelForEachIndexTest, AThreadThatCannotStartIsAnErrorNotACrashOrAHang) {
+  if (kUnderAsan) {
+    GTEST_SKIP() << "ASan's shadow memory does not fit under an address-space limit";
+  }
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(exit_with_start_outcome([] {
+                parallel_for_each_index(
+                    1000, 256, [] { return std::make_unique<int>(0); },
+                    [](int&, std::size_t) { std::this_thread::sleep_for(std::chrono::microseconds(10)); });
+              }),
+              testing::ExitedWithCode(0), "");
+}
+
+TEST(ParallelTest, MaxThreadsIsASmallMultipleOfTheHardwareThreads) {
+  EXPECT_GE(hardware_threads(), 1);
+  EXPECT_EQ(max_num_threads(), kMaxThreadsPerHardwareThread * hardware_threads());
 }
 
 }  // namespace

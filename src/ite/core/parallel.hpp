@@ -5,24 +5,56 @@
 #include <cstddef>
 #include <exception>
 #include <mutex>
+#include <string>
+#include <system_error>
 #include <thread>
 #include <vector>
 
+#include "ite/core/error.hpp"
+
 namespace ite {
+
+/// The number of hardware threads (at least 1).
+[[nodiscard]] inline int hardware_threads() {
+  const unsigned hw = std::thread::hardware_concurrency();
+  return hw == 0 ? 1 : static_cast<int>(hw);
+}
+
+/// Worker threads per hardware thread beyond which `--threads` is refused: more threads than
+/// this only cost memory and scheduling (each one owns a simulator), and a large count can
+/// exhaust the system's process limit.
+inline constexpr int kMaxThreadsPerHardwareThread = 4;
+
+/// The largest `--threads` accepted: kMaxThreadsPerHardwareThread x the hardware threads.
+[[nodiscard]] inline int max_num_threads() {
+  return kMaxThreadsPerHardwareThread * hardware_threads();
+}
+
+namespace detail {
+
+/// the error of a thread that could not be started (e.g. the process limit is reached)
+[[nodiscard]] inline Error thread_start_error(std::size_t index, std::size_t count,
+                                              const std::system_error& e) {
+  return Error("cannot start worker thread " + std::to_string(index + 1) + " of "
+               + std::to_string(count) + ": " + e.what()
+               + " (the system's process or memory limit; use fewer threads)");
+}
+
+}  // namespace detail
 
 /// Number of worker threads to use: `requested`, or all hardware threads when 0.
 [[nodiscard]] inline int resolve_num_threads(int requested) {
   if (requested > 0) {
     return requested;
   }
-  const unsigned hw = std::thread::hardware_concurrency();
-  return hw == 0 ? 1 : static_cast<int>(hw);
+  return hardware_threads();
 }
 
 /// Runs `work(state, i)` for i in [0, num_items) on `num_threads` threads. Each thread first
 /// builds its own state with `make_state()` (e.g. a simulator), so nothing written is shared.
 /// Items are handed out dynamically; callers write results to slot i, so the outcome does not
 /// depend on the thread count. The first exception thrown by a worker is rethrown here.
+/// @throws ite::Error when a thread cannot be started (the started ones are joined first)
 template <typename MakeState, typename Work>
 void parallel_for_each_index(std::size_t num_items, int num_threads, MakeState make_state,
                              Work work) {
@@ -57,8 +89,17 @@ void parallel_for_each_index(std::size_t num_items, int num_threads, MakeState m
   } else {
     std::vector<std::thread> threads;
     threads.reserve(n_threads);
-    for (std::size_t t = 0; t < n_threads; ++t) {
-      threads.emplace_back(worker);
+    try {
+      for (std::size_t t = 0; t < n_threads; ++t) {
+        threads.emplace_back(worker);
+      }
+    } catch (const std::system_error& e) {
+      // the started threads stop at their next item; then the error is the caller's
+      failed = true;
+      for (std::thread& t : threads) {
+        t.join();
+      }
+      throw detail::thread_start_error(threads.size(), n_threads, e);
     }
     for (std::thread& t : threads) {
       t.join();
@@ -87,12 +128,19 @@ class WorkerPool {
   using Work = std::function<void(State&, std::size_t)>;
 
   /// Starts the threads; each builds its state with `make_state()` on its own thread.
-  /// @throws the first exception a state constructor throws
+  /// @throws the first exception a state constructor throws; ite::Error when a thread cannot be
+  ///         started (the started ones are stopped and joined first)
   WorkerPool(int num_threads, MakeState make_state) {
     const int n = resolve_num_threads(num_threads);
     threads_.reserve(static_cast<std::size_t>(n));
-    for (int t = 0; t < n; ++t) {
-      threads_.emplace_back([this, make_state] { loop(make_state); });
+    try {
+      for (int t = 0; t < n; ++t) {
+        threads_.emplace_back([this, make_state] { loop(make_state); });
+      }
+    } catch (const std::system_error& e) {
+      const std::size_t started = threads_.size();
+      shutdown();
+      throw detail::thread_start_error(started, static_cast<std::size_t>(n), e);
     }
     std::unique_lock<std::mutex> lock(mutex_);
     cv_done_.wait(lock, [&] { return num_ready_ == threads_.size(); });
