@@ -1,1 +1,3 @@
-ite_add_test(NAME io_test SOURCES map_io_test.cpp LIBS ite::io LABELS unit)
+find_package(ZLIB REQUIRED)
+ite_add_test(NAME io_test SOURCES map_io_test.cpp map_invariants_test.cpp LIBS ite::io ZLIB::ZLIB
+             LABELS unit)

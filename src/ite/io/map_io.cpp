@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 #include <toml++/toml.h>
+#include <unordered_set>
 
 #include "ite/core/atomic_file.hpp"
 #include "ite/core/error.hpp"
@@ -431,6 +432,31 @@ MapFile read_map(const std::filesystem::path& path) {
   const auto bytes = static_cast<std::size_t>(h.integer("payload.bytes", 0, kMax));
   const auto raw_bytes = static_cast<std::size_t>(h.integer("payload.uncompressed_bytes", 0,
                                                             std::int64_t{1} << 40));
+  // the payload's size follows from the header's counts: a larger claim is refused before any
+  // memory is reserved for it
+  {
+    constexpr std::uint64_t kMaxRawBytes = std::uint64_t{1} << 40;  // as accepted above
+    const std::uint64_t record = 8 * (3 + lower.size() + map.genome_dim);
+    const std::uint64_t centroid_bytes =
+        8 * static_cast<std::uint64_t>(num_cvt_cells) * lower.size();
+    const bool too_large = num_elites > kMaxRawBytes / record || centroid_bytes > kMaxRawBytes;
+    const std::uint64_t expected = too_large ? 0 : 8 * 5 + num_elites * record + centroid_bytes;
+    if (too_large || expected != raw_bytes) {
+      throw IoError(fmt::format(
+          "{}: payload.uncompressed_bytes = {}, but {} elites of {} genes and {} descriptor values"
+          "{} make {} bytes",
+          where, raw_bytes, num_elites, map.genome_dim, lower.size(),
+          kind == "cvt" ? fmt::format(" and {} centroids", num_cvt_cells) : "",
+          too_large ? std::string("more than 2^40") : std::to_string(expected)));
+    }
+  }
+  // zlib's deflate compresses at most 1032:1
+  constexpr std::size_t kMaxDeflateRatio = 1032;
+  if (raw_bytes / kMaxDeflateRatio > bytes + 64) {
+    throw IoError(fmt::format("{}: payload.uncompressed_bytes = {} cannot come from a payload of "
+                              "{} bytes (zlib compresses at most {}:1)",
+                              where, raw_bytes, bytes, kMaxDeflateRatio));
+  }
   const std::string crc_text = h.string("payload.crc32");
   const std::filesystem::path payload_path = header_path.parent_path() / payload_name;
   const std::string ppath = payload_path.string();
@@ -476,19 +502,49 @@ MapFile read_map(const std::filesystem::path& path) {
   if (r.remaining() != n * record + 8 * num_centroid_values) {
     throw IoError(fmt::format("{}: payload size does not match its elite count", ppath));
   }
+  if (kind == "grid" && num_centroid_values != 0) {
+    throw IoError(fmt::format("{}: {} centroid values in the payload of a grid map, expected 0",
+                              ppath, num_centroid_values));
+  }
+  // the format's invariants, record by record (docs/map_format.md, "Checked on reading")
+  const auto bad_record = [&](std::uint64_t i, const std::string& what) {
+    return IoError(fmt::format("{}: record {} (of {}): {}", ppath, i, n, what));
+  };
+  std::unordered_set<std::int64_t> seen_cells;
+  seen_cells.reserve(n);
   map.elites.reserve(n);
   for (std::uint64_t i = 0; i < n; ++i) {
     qd::Elite e;
     e.cell_index = r.get<std::int64_t>();
     e.evaluation_index = r.get<std::uint64_t>();
     e.fitness = r.get<double>();
+    if (!seen_cells.insert(e.cell_index).second) {
+      throw bad_record(i, fmt::format("cell {} holds a second elite, expected one per cell",
+                                      e.cell_index));
+    }
+    if (map.info.num_evaluations > 0 && e.evaluation_index >= map.info.num_evaluations) {
+      throw bad_record(i, fmt::format("evaluation index {}, expected one below the map's {} "
+                                      "evaluations",
+                                      e.evaluation_index, map.info.num_evaluations));
+    }
+    if (!std::isfinite(e.fitness)) {
+      throw bad_record(i, fmt::format("fitness {}, expected a finite value", e.fitness));
+    }
     e.descriptor.resize(descriptor_dim);
-    for (double& d : e.descriptor) {
-      d = r.get<double>();
+    for (std::size_t k = 0; k < e.descriptor.size(); ++k) {
+      e.descriptor[k] = r.get<double>();
+      if (!std::isfinite(e.descriptor[k])) {
+        throw bad_record(i, fmt::format("descriptor[{}] = {}, expected a finite value", k,
+                                        e.descriptor[k]));
+      }
     }
     e.genome.resize(genome_dim);
-    for (double& g : e.genome) {
-      g = r.get<double>();
+    for (std::size_t k = 0; k < e.genome.size(); ++k) {
+      e.genome[k] = r.get<double>();
+      if (!(e.genome[k] >= 0.0 && e.genome[k] <= 1.0)) {
+        throw bad_record(i, fmt::format("genome[{}] = {}, expected a gene in [0, 1]", k,
+                                        e.genome[k]));
+      }
     }
     map.elites.push_back(std::move(e));
   }
