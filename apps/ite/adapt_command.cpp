@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <functional>
 #include <span>
 #include <algorithm>
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "apps/ite/arm_commands.hpp"
+#include "apps/ite/cli_checks.hpp"
 #include "apps/ite/commands.hpp"
 #include "apps/ite/mjcf_commands.hpp"
 #include "apps/ite/physics_option.hpp"
@@ -27,6 +29,7 @@
 #include "ite/adapt/repertoire.hpp"
 #include "ite/core/atomic_file.hpp"
 #include "ite/core/error.hpp"
+#include "ite/core/file_lock.hpp"
 #include "ite/core/rng.hpp"
 #include "ite/io/map_io.hpp"
 #include "ite/robots/hexapod/damage.hpp"
@@ -64,35 +67,71 @@ struct AdaptOptions {
 
 std::string fmt_num(double x) { return std::isfinite(x) ? fmt::format("{:.3f}", x) : "-"; }
 
-nlohmann::json parse_reply(const std::string& line, int trial, const std::string& log) {
+/// One answer of the robot's driver: a measurement, or a request to run the trial again.
+struct Reply {
+  bool retry{false};
+  double performance{0.0};  ///< when not a retry
+};
+
+/// Parses the driver's answer to `trial` (docs/robot_protocol.md). Every error names the trial,
+/// the field and what was expected; `saved` says where the session is (or that nothing is).
+Reply parse_reply(const std::string& line, int trial, const std::string& saved) {
   const std::string where = fmt::format(
       "robot reply to trial {} ('{}')", trial, line.size() > 80 ? line.substr(0, 80) + "..." : line);
-  const std::string saved = fmt::format("; the session is saved in {}: continue with --resume {}",
-                                        log, log);
+  const auto fail = [&](const std::string& what) {
+    return IoError(fmt::format("{}: {}{}", where, what, saved));
+  };
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(line);
   } catch (const nlohmann::json::exception&) {
-    throw IoError(fmt::format("{}: not JSON, expected {{\"trial\": {}, \"performance\": x}}{}",
-                              where, trial, saved));
+    throw fail(fmt::format("not JSON, expected {{\"trial\": {}, \"performance\": x}}", trial));
   }
-  if (!j.is_object() || !j.contains("trial") || !j["trial"].is_number_integer()) {
-    throw IoError(fmt::format("{}: missing integer field 'trial'{}", where, saved));
+  if (!j.is_object()) {
+    throw fail(fmt::format("not a JSON object, expected {{\"trial\": {}, \"performance\": x}}",
+                           trial));
   }
-  if (j["trial"].get<long>() != trial) {
-    throw IoError(fmt::format("{}: answers trial {}, expected trial {}{}", where,
-                              j["trial"].get<long>(), trial, saved));
+  const auto field = [&](const char* key) {
+    const std::string text = j[key].dump();
+    return text.size() > 40 ? text.substr(0, 40) + "..." : text;
+  };
+  if (!j.contains("trial") || !j["trial"].is_number_integer()) {
+    throw fail(j.contains("trial")
+                   ? fmt::format("'trial' is {}, expected the integer {}", field("trial"), trial)
+                   : fmt::format("missing integer field 'trial' (expected {})", trial));
   }
-  const bool retry = j.contains("retry") && j["retry"].is_boolean() && j["retry"].get<bool>();
-  if (!retry) {
-    if (!j.contains("performance") || !j["performance"].is_number()
-        || !std::isfinite(j["performance"].get<double>())) {
-      throw IoError(fmt::format("{}: expected a finite number in 'performance' (or \"retry\": "
-                                "true){}",
-                                where, saved));
+  // compared as the number it is (an unsigned above 2^63 must not wrap around)
+  const bool same_trial = j["trial"].is_number_unsigned()
+                              ? j["trial"].get<std::uint64_t>() == static_cast<std::uint64_t>(trial)
+                              : j["trial"].get<std::int64_t>() == trial;
+  if (!same_trial) {
+    throw fail(fmt::format("answers trial {}, expected trial {}", field("trial"), trial));
+  }
+  Reply reply;
+  if (j.contains("retry")) {
+    if (!j["retry"].is_boolean()) {
+      throw fail(fmt::format("'retry' is {}, expected true or false", field("retry")));
     }
+    reply.retry = j["retry"].get<bool>();
   }
-  return j;
+  const bool has_performance = j.contains("performance");
+  if (reply.retry) {
+    if (has_performance) {
+      // a retry records nothing: an answer that also measures is ambiguous
+      throw fail(fmt::format("'retry': true with 'performance' {}: a retry records nothing; "
+                             "send either {{\"trial\": {}, \"retry\": true}} or a performance",
+                             field("performance"), trial));
+    }
+    return reply;
+  }
+  if (!has_performance || !j["performance"].is_number()
+      || !std::isfinite(j["performance"].get<double>())) {
+    throw fail(fmt::format("expected a finite number in 'performance' (or \"retry\": true), "
+                           "got {}",
+                           has_performance ? field("performance") : std::string("none")));
+  }
+  reply.performance = j["performance"].get<double>();
+  return reply;
 }
 
 /// A physical robot: proposals go to the robot's driver as JSON lines on stdout, its measurements
@@ -105,6 +144,14 @@ void run_external(const AdaptOptions& opt, const adapt::Repertoire& repertoire, 
   adapt::MboaConfig config;
   config.max_trials = trials;
   const std::string log = opt.resume.empty() ? opt.log : opt.resume;
+  // one session per log: a second ite on the same log would overwrite the first one's trials
+  const std::filesystem::path log_dir =
+      std::filesystem::path(log).has_parent_path() ? std::filesystem::path(log).parent_path()
+                                                   : std::filesystem::path(".");
+  if (!std::filesystem::is_directory(log_dir)) {
+    throw IoError(fmt::format("{}: the folder of the session log does not exist", log));
+  }
+  const FileLock lock = FileLock::acquire(lock_path_of(log), "the session log " + log);
   std::optional<adapt::Mboa> mboa;
   if (!opt.resume.empty()) {
     mboa.emplace(adapt::Mboa::restore(repertoire, adapt::load_state(opt.resume)));
@@ -119,6 +166,7 @@ void run_external(const AdaptOptions& opt, const adapt::Repertoire& repertoire, 
                                                      mboa->num_trials()));
   }
   std::string line;
+  bool logged = !opt.resume.empty();  // whether the log holds this session
   while (!mboa->should_stop()) {
     const adapt::Proposal p = mboa->propose();
     const int trial = mboa->num_trials() + 1;
@@ -130,18 +178,23 @@ void run_external(const AdaptOptions& opt, const adapt::Repertoire& repertoire, 
     request["stddev"] = p.stddev;
     request["cell"] = p.cell_index;
     double value = 0.0;
+    // the truth about the log: it holds the session once a trial was answered (or on resume)
+    const std::string saved =
+        logged
+            ? fmt::format("; the session is saved in {}: continue with --resume {}", log, log)
+            : std::string("; no trial was answered, so nothing was saved: start the session "
+                          "again");
     while (true) {
       fmt::print("{}\n", request.dump());
       std::fflush(stdout);
       if (!std::getline(std::cin, line)) {
         throw IoError(fmt::format("the robot driver closed the connection before answering "
-                                  "trial {}; the session is saved in {}: continue with --resume "
-                                  "{}",
-                                  trial, log, log));
+                                  "trial {}{}",
+                                  trial, saved));
       }
-      const nlohmann::json reply = parse_reply(line, trial, log);
-      if (reply.contains("performance")) {
-        value = reply["performance"].get<double>();
+      const Reply reply = parse_reply(line, trial, saved);
+      if (!reply.retry) {
+        value = reply.performance;
         break;
       }
       if (!opt.quiet) {
@@ -150,6 +203,7 @@ void run_external(const AdaptOptions& opt, const adapt::Repertoire& repertoire, 
     }
     mboa->observe(value);
     adapt::save_state(log, mboa->state());
+    logged = true;
     const adapt::Trial& t = mboa->result().trace.back();
     if (!opt.quiet) {
       fmt::print(stderr, "trial {:>3}: cell {:>6}, predicted {:.3f} +- {:.3f}, observed {:.3f}, "
@@ -221,6 +275,13 @@ void run_adapt(const AdaptOptions& options) {
                                   opt.robot));
   }
   const std::string map_path = opt.map.empty() ? default_map_path() : opt.map;
+  if (!opt.trace.empty()) {
+    refuse_overwriting_inputs(opt.trace, "--trace", {map_path});
+  }
+  if (external) {
+    refuse_overwriting_inputs(opt.resume.empty() ? opt.log : opt.resume,
+                              opt.resume.empty() ? "--log" : "--resume", {map_path});
+  }
   const io::MapFile map = io::read_map(map_path);
   std::unique_ptr<MjcfAdaptRobot> own;  // a user's robot, damaged
   if (mjcf) {

@@ -2,6 +2,7 @@
 // 2015 (Extended Data Fig. 7; docs/arm.md).
 #include "apps/ite/arm_commands.hpp"
 #include "apps/ite/commands.hpp"
+#include "apps/ite/cli_checks.hpp"
 #include "apps/ite/map_run.hpp"
 
 #include <chrono>
@@ -210,12 +211,15 @@ void run_arm_map(const ArmMapOptions& opt, Distributed& dist) {
   const std::filesystem::path dir = opt.resume.empty() ? opt.out : opt.resume;
   ArmMapConfig config;
   std::optional<io::MapFile> checkpoint;
+  FileLock lock;  // held from before the checkpoint is read until the run ends
   if (!opt.resume.empty()) {
     if (!opt.config.empty() || opt.seed_given || !opt.out.empty()) {
       throw ConfigError(
           "ite map --resume DIR: the run's settings come from DIR/config.toml; "
           "only --evals and --threads may be given");
     }
+    lock = lock_run_dir(dir, dist);
+    require_first_checkpoint(dir);
     load_arm_config(dir / "config.toml", config);
     checkpoint = read_arm_map(dir.string(), "--resume");  // one read: the arm's checks, then
     require_checkpoint(*checkpoint, dir);                  // the checkpoint state
@@ -272,6 +276,7 @@ void run_arm_map(const ArmMapOptions& opt, Distributed& dist) {
   setup.fitness_unit = "rad^2";
   setup.fitness_decimals = 4;
   setup.quiet = opt.quiet;
+  setup.lock = std::move(lock);
   drive_map(std::move(setup), dist, pool_evaluate(pool), map_stop_flag());
 }
 
@@ -474,6 +479,9 @@ void run_arm_adapt(const ArmAdaptOptions& options) {
   const arm::Point target = opt.target.empty() ? kDefaultTarget : arm::parse_target(opt.target);
   arm::check_reachable(target);
   const std::string map_path = opt.map.empty() ? default_arm_map() : opt.map;
+  if (!opt.trace.empty()) {
+    refuse_overwriting_inputs(opt.trace, "--trace", {map_path});
+  }
   const io::MapFile map = read_arm_map(map_path);
   const adapt::Repertoire repertoire = arm::target_repertoire(map.elites, target);
   std::string csv =

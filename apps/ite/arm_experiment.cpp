@@ -22,6 +22,7 @@
 #include <unistd.h>
 
 #include "apps/ite/arm_commands.hpp"
+#include "apps/ite/cli_checks.hpp"
 #include "apps/ite/python_figures.hpp"
 #include "ite/adapt/repertoire.hpp"
 #include "ite/core/atomic_file.hpp"
@@ -314,7 +315,7 @@ void add_common_flags(CLI::App* cmd, ExperimentOptions& opt) {
   cmd->add_option("--out", opt.out,
                   "output folder (default experiments/arm; resumable: finished cells are kept)");
   cmd->add_option("--threads", opt.threads, "worker threads (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(threads_validator());
   cmd->add_option("--seed", opt.seed, "the experiment's seed (each cell derives its own)");
   cmd->add_flag("--json", opt.json, "end with the summary as one JSON object on stdout");
   cmd->add_flag("--quiet", opt.quiet, "no progress on stderr");

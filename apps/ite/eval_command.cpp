@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "apps/ite/arm_commands.hpp"
+#include "apps/ite/cli_checks.hpp"
 #include "apps/ite/commands.hpp"
 #include "apps/ite/mjcf_commands.hpp"
 #include "apps/ite/physics_option.hpp"
@@ -246,6 +247,10 @@ void run_eval(const EvalOptions& opt) {
   }
   std::vector<hx::TrialResult> results;
   if (!opt.telemetry.empty()) {
+    refuse_overwriting_inputs(opt.telemetry, "--telemetry",
+                              opt.params_file.empty()
+                                  ? std::vector<std::filesystem::path>{}
+                                  : std::vector<std::filesystem::path>{opt.params_file});
     hx::HexapodEvaluator evaluator(model, world, config, factory);
     hx::Telemetry telemetry;
     results.push_back(evaluator.run(params[0], &telemetry));
@@ -352,7 +357,7 @@ void add_eval_command(CLI::App& app) {
       ->take_all();
   cmd->add_option("--slope", opt->slope_deg, "ground slope in degrees, -20..20 (uphill > 0)");
   cmd->add_option("--threads", opt->threads, "worker threads (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(threads_validator());
   cmd->add_option("--variant", opt->variant,
                   "map (2015 map creation: death rules) or adaptation (2015 adaptation "
                   "simulator: a fall scores 0)");

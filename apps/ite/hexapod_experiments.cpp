@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/ite/cli_checks.hpp"
 #include "apps/ite/commands.hpp"
 #include "apps/ite/physics_option.hpp"
 #include "apps/ite/python_figures.hpp"
@@ -890,7 +891,8 @@ void add_hexapod_experiments(CLI::App& experiment, Distributed& dist) {
         ->capture_default_str();
     cmd->add_option("--out", opt->out, "output folder (default experiments/NAME); a restart "
                                        "skips the adaptations already done");
-    cmd->add_option("--threads", opt->threads, "threads (default: all cores)");
+    cmd->add_option("--threads", opt->threads, "threads (default: all cores)")
+        ->check(threads_validator());
     cmd->add_option("--map", opt->maps, "map(s) to adapt with (repeatable; default: the shipped "
                                         "map; the paper used 8 per setting)");
     cmd->add_option("--replicates", opt->replicates, "replicates per condition and map "

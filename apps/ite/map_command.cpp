@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "apps/ite/arm_commands.hpp"
+#include "apps/ite/cli_checks.hpp"
 #include "apps/ite/commands.hpp"
 #include "apps/ite/distributed.hpp"
 #include "apps/ite/map_config.hpp"
@@ -97,6 +98,7 @@ void run_map(const MapOptions& opt, Distributed& dist) {
   const std::filesystem::path dir = opt.resume.empty() ? opt.out : opt.resume;
   MapRunConfig config;
   std::optional<io::MapFile> checkpoint;
+  FileLock lock;  // held from before the checkpoint is read until the run ends
   if (!opt.resume.empty()) {
     // everything comes from the run directory; only the budget and the threads may change
     if (!opt.config.empty() || opt.seed_given || !opt.descriptor.empty() || !opt.out.empty()
@@ -104,6 +106,7 @@ void run_map(const MapOptions& opt, Distributed& dist) {
       throw ConfigError("ite map --resume DIR: the run's settings come from DIR/config.toml; "
                         "only --evals and --threads may be given");
     }
+    lock = lock_run_dir(dir, dist);
     load_map_config(dir / "config.toml", config);
     checkpoint = read_checkpoint(dir);
   } else {
@@ -207,6 +210,7 @@ void run_map(const MapOptions& opt, Distributed& dist) {
   setup.banner = fmt::format("{} on {} ({}), {} threads", config.robot,
                              sim::engine_version(physics), damage.to_string(), pool.num_threads());
   setup.quiet = opt.quiet;
+  setup.lock = std::move(lock);
   drive_map(std::move(setup), dist, evaluate_local, map_stop_flag());
 }
 
@@ -257,6 +261,7 @@ void run_import(const std::string& format, const std::string& file, const std::s
   if (out.empty()) {
     throw ConfigError("ite map import: --out DIR is required");
   }
+  require_no_map(out, "import");
   io::MapInfo info;
   info.code_version = "imported from the 2015 text archive " + file;
   info.emitter = "unknown";
@@ -280,6 +285,7 @@ void run_export(const std::string& format, const std::string& path, const std::s
   if (out.empty() || out == "-") {
     fmt::print("{}", text);
   } else {
+    refuse_overwriting_inputs(out, "--out", {path});
     write_file_atomically(out, text);
   }
 }
@@ -294,7 +300,7 @@ void add_map_command(CLI::App& app, Distributed& dist) {
                   "robot: hexapod (default), arm (docs/arm.md) or mjcf:FILE.xml (docs/mujoco.md)");
   cmd->add_option("--evals", opt->evals, "evaluation budget (total, also when resuming)");
   cmd->add_option("--threads", opt->threads, "worker threads per process (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(threads_validator());
   cmd->add_option("--seed", opt->seed, "random seed (default 1)")
       ->each([opt](const std::string&) { opt->seed_given = true; });
   cmd->add_option("--out", opt->out, "run directory (map, checkpoints, stats.csv, config)");

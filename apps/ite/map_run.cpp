@@ -122,7 +122,20 @@ void require_checkpoint(const io::MapFile& map, const std::filesystem::path& dir
   }
 }
 
+void require_first_checkpoint(const std::filesystem::path& dir) {
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(dir / "config.toml", ec)
+      && !std::filesystem::exists(dir / "map.toml", ec)) {
+    throw IoError(fmt::format("{}: the run was stopped before its first checkpoint (a "
+                              "config.toml but no map.toml): there is nothing to resume; start "
+                              "it again with the command that started it (ite map ... --out {}; "
+                              "its settings are in {})",
+                              dir.string(), dir.string(), (dir / "config.toml").string()));
+  }
+}
+
 io::MapFile read_checkpoint(const std::filesystem::path& dir) {
+  require_first_checkpoint(dir);
   io::MapFile map = io::read_map(dir);
   require_checkpoint(map, dir);
   return map;
@@ -136,6 +149,32 @@ void require_new_run_dir(const std::filesystem::path& dir) {
   }
 }
 
+FileLock lock_run_dir(const std::filesystem::path& dir, const Distributed& dist) {
+  std::error_code ec;
+  if (!dist.is_root() || !std::filesystem::is_directory(dir, ec)) {
+    return {};
+  }
+  FileLock lock = FileLock::acquire(dir / ".ite.lock", "the run folder " + dir.string());
+  // only the files a run writes, only of processes that are gone
+  (void)remove_stale_temporaries(dir, [](std::string_view name) {
+    return name == "map.toml" || name == "stats.csv" || name == "config.toml"
+           || (name.starts_with("map.") && name.ends_with(".bin"));
+  });
+  return lock;
+}
+
+void require_no_map(const std::filesystem::path& dir, const std::string& command) {
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name == "map.toml" || (name.starts_with("map.") && name.ends_with(".bin"))) {
+      throw ConfigError(fmt::format("ite map {} --out {}: the folder already holds a map ({}), "
+                                    "which would be replaced; choose a new folder",
+                                    command, dir.string(), name));
+    }
+  }
+}
+
 void drive_map(MapRunSetup setup, Distributed& dist, const Distributed::LocalEvaluate& evaluate,
                const std::atomic<bool>& stop) {
   if (!dist.is_root()) {
@@ -143,6 +182,14 @@ void drive_map(MapRunSetup setup, Distributed& dist, const Distributed::LocalEva
     return;
   }
   const std::filesystem::path& dir = setup.dir;
+  if (!setup.lock.held()) {
+    // a new run: lock the folder, then check again that no other run started in it meanwhile
+    std::filesystem::create_directories(dir);
+    setup.lock = lock_run_dir(dir, dist);
+    if (!setup.checkpoint) {
+      require_new_run_dir(dir);
+    }
+  }
   const qd::CellSpace cells = setup.checkpoint ? setup.checkpoint->cells : setup.make_cells();
   qd::MapElites me(setup.map_elites, cells, std::move(setup.emitter));
   // CPU time of this process (all its threads; with MPI, rank 0's only), from here as elapsed_s

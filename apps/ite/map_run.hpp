@@ -13,6 +13,7 @@
 #include <string>
 
 #include "apps/ite/distributed.hpp"
+#include "ite/core/file_lock.hpp"
 #include "ite/core/parallel.hpp"
 #include "ite/io/map_io.hpp"
 #include "ite/qd/map_elites.hpp"
@@ -36,7 +37,17 @@ struct MapRunSetup {
   std::string fitness_unit{"m"};
   int fitness_decimals{2};  ///< of best and mean in the progress line
   bool quiet{false};
+  /// the run folder's lock (`lock_run_dir`), taken before a resumed run reads its checkpoint;
+  /// `drive_map` takes it for a new run
+  FileLock lock;
 };
+
+/// Locks the run folder `dir` for this process (`DIR/.ite.lock`; on rank 0 only, the other
+/// ranks get no lock), so that two runs (two `--resume`s) never write one folder, and then
+/// removes the temporaries that killed runs left in it (`.map.toml.tmp.PID` etc. of dead PIDs).
+/// A folder that does not exist is not locked (nothing can be resumed from it).
+/// @throws ite::IoError naming the other process when it holds the lock
+[[nodiscard]] FileLock lock_run_dir(const std::filesystem::path& dir, const Distributed& dist);
 
 /// Runs MAP-Elites until `setup.budget` evaluations: rank 0 owns the archive, the other ranks
 /// serve evaluations. Writes DIR/config.toml (new runs), the map and stats.csv every
@@ -70,11 +81,21 @@ void install_map_stop_handlers();
 /// @throws ite::IoError when `map` (read from the run in `dir`) holds no checkpoint state
 void require_checkpoint(const io::MapFile& map, const std::filesystem::path& dir);
 
+/// @throws ite::IoError, saying to start the run again, when `dir` holds a run stopped before
+///         its first checkpoint (config.toml without map.toml)
+void require_first_checkpoint(const std::filesystem::path& dir);
+
 /// Reads the checkpoint of the run in `dir`.
 /// @throws ite::IoError when there is no map or it holds no checkpoint state
 [[nodiscard]] io::MapFile read_checkpoint(const std::filesystem::path& dir);
 
 /// @throws ite::ConfigError when `dir` already holds a map
 void require_new_run_dir(const std::filesystem::path& dir);
+
+/// Refuses to write a new map into `dir` (`ite map import`) when it holds a map or payloads
+/// (map.toml, map.*.bin): they would be replaced or deleted.
+/// @param command names the command in the message (e.g. "import")
+/// @throws ite::ConfigError naming the folder and the file found
+void require_no_map(const std::filesystem::path& dir, const std::string& command);
 
 }  // namespace ite::app

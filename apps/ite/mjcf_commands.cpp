@@ -274,11 +274,13 @@ void run_mjcf_map(const MjcfMapOptions& opt, Distributed& dist) {
   const std::filesystem::path dir = opt.resume.empty() ? opt.out : opt.resume;
   MjcfMapRunConfig run;
   std::optional<io::MapFile> checkpoint;
+  FileLock lock;  // held from before the checkpoint is read until the run ends
   if (!opt.resume.empty()) {
     if (opt.seed_given || !opt.out.empty() || !opt.robot_config.empty()) {
       throw ConfigError("ite map --resume DIR: the run's settings come from DIR/config.toml; "
                         "only --evals and --threads may be given");
     }
+    lock = lock_run_dir(dir, dist);
     run = load_mjcf_run_config(dir / "config.toml");
     if (!opt.robot.empty() && opt.robot != run.robot) {
       throw ConfigError(fmt::format("--robot {}: the run in {} is a map of {}", opt.robot,
@@ -359,6 +361,7 @@ void run_mjcf_map(const MjcfMapOptions& opt, Distributed& dist) {
                              sim::engine_version(sim::Physics::kMujoco),
                              model.config().signals.size(), num_feet, pool.num_threads());
   setup.quiet = opt.quiet;
+  setup.lock = std::move(lock);
   drive_map(std::move(setup), dist, pool_evaluate(pool), map_stop_flag());
 }
 

@@ -7,6 +7,7 @@
 
 #include <fmt/core.h>
 
+#include "apps/ite/cli_checks.hpp"
 #include "apps/ite/commands.hpp"
 #include "ite/core/atomic_file.hpp"
 #include "ite/core/error.hpp"
@@ -37,6 +38,7 @@ void run_model_export(const ModelExportOptions& opt) {
   if (opt.out.empty()) {
     throw ConfigError("ite model export: --out FILE.xml is required");
   }
+  refuse_overwriting_inputs(opt.out, "--out");
   sim::mujoco::MujocoConfig mujoco = choice.mujoco;
   if (opt.dt_s != 0.0) {
     mujoco.timestep_s = mujoco_dt_flag_s(opt.dt_s);

@@ -34,3 +34,6 @@ if(ITE_WITH_MUJOCO)
                LIBS ite::core nlohmann_json::nlohmann_json LABELS integration)
   add_dependencies(mujoco_cli_test ite)
 endif()
+ite_add_test(NAME robustness_cli_test SOURCES robustness_cli_test.cpp
+             LIBS ite::core nlohmann_json::nlohmann_json LABELS integration)
+add_dependencies(robustness_cli_test ite)
