@@ -1,0 +1,230 @@
+"""ite: Intelligent Trial and Error (Cully et al., Nature 2015) from Python.
+
+The C++ library of ite (src/ite) with numpy arrays in and out (docs/python.md):
+
+- maps: ``Map.load``, ``Map.save``, ``Map.import_2015``, ``.genomes``, ``.descriptors``,
+  ``.fitness``, ``.cells``, ``.info``, ``.to_pandas()``;
+- MAP-Elites ask/tell: ``MapElites(cells, emitter, ...)`` on ``Grid`` or ``Cvt`` cells with
+  ``SampledEmitter``, ``PolynomialEmitter``, ``IsoLineEmitter``, ``CmaMeEmitter``,
+  ``MultiEmitter`` (and ``Selector`` for curiosity);
+- adaptation: ``Mboa(map, ...)`` and the baselines ``RandomSearch``, ``BoNoPrior``,
+  ``BoParams``, ``PolicyGradient`` with ``propose()`` / ``observe()`` / ``should_stop()``, and
+  ``run_adaptation(adapter, robot)`` for a Python callable ``params -> performance``;
+- errors: ``Error``, ``ConfigError`` (a ValueError), ``IoError`` (an OSError), ``SimError``,
+  ``NumericalError`` (an ArithmeticError), with the C++ messages; wrong arguments raise
+  ValueError;
+- figures: ``ite.plot`` (the scripts of ``ite plot``), imported on first use.
+
+The C++ work (ask, tell, propose, observe, map files, CVT construction) runs without the GIL.
+Objects are not synchronised: use one from one thread at a time.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._ite import (  # noqa: F401
+    IMPROVED,
+    NEW,
+    NOT_ADDED,
+    Adapter,
+    BoNoPrior,
+    BoParams,
+    CmaMeEmitter,
+    ConfigError,
+    Cvt,
+    Emitter,
+    Error,
+    Grid,
+    IoError,
+    IsoLineEmitter,
+    Map,
+    MapElites,
+    Mboa,
+    MultiEmitter,
+    NumericalError,
+    PolicyGradient,
+    PolynomialEmitter,
+    Proposal,
+    RandomSearch,
+    SampledEmitter,
+    Selector,
+    SimError,
+    __version__,
+    git_revision,
+)
+
+__all__ = [
+    "IMPROVED", "NEW", "NOT_ADDED", "Adapter", "AdaptationResult", "BoNoPrior", "BoParams",
+    "CmaMeEmitter", "ConfigError", "Cvt", "Emitter", "Error", "Grid", "IoError",
+    "IsoLineEmitter", "Map", "MapElites", "Mboa", "MultiEmitter", "NumericalError",
+    "PolicyGradient", "PolynomialEmitter", "Proposal", "RandomSearch", "SampledEmitter",
+    "Selector", "SimError", "run_adaptation", "plot",
+]
+
+
+def _records(columns):
+    """A numpy record array from a dict of equal-length arrays (2-D ones become sub-arrays)."""
+    names = list(columns)
+    n = len(columns[names[0]]) if names else 0
+    dtype = []
+    for name in names:
+        a = np.asarray(columns[name])
+        dtype.append((name, a.dtype, a.shape[1:]) if a.ndim > 1 else (name, a.dtype))
+    out = np.recarray(n, dtype=dtype)
+    for name in names:
+        out[name] = columns[name]
+    return out
+
+
+def _records_to_pandas(records):
+    """A DataFrame of a record array; a sub-array field F of width k becomes columns F0..F{k-1}."""
+    import pandas as pd  # optional (Debian: python3-pandas)
+
+    data = {}
+    for name in records.dtype.names:
+        col = records[name]
+        if col.ndim > 1:
+            for j in range(col.shape[1]):
+                data[f"{name}{j}"] = col[:, j]
+        else:
+            data[name] = col
+    return pd.DataFrame(data)
+
+
+# ---- Map ----
+
+def _map_to_pandas(self):
+    """The elites as a pandas DataFrame with the columns of ``ite map export --format csv``:
+    cell_index, evaluation_index, fitness, d0.., p0.. (needs pandas)."""
+    import pandas as pd  # optional (Debian: python3-pandas)
+
+    data = {
+        "cell_index": self.cells,
+        "evaluation_index": self.evaluation_indices,
+        "fitness": self.fitness,
+    }
+    for j in range(self.descriptor_dim):
+        data[f"d{j}"] = self.descriptors[:, j]
+    for j in range(self.genome_dim):
+        data[f"p{j}"] = self.genomes[:, j]
+    return pd.DataFrame(data)
+
+
+Map.to_pandas = _map_to_pandas
+
+
+# ---- MapElites ----
+
+def _map_elites_history(self):
+    """One record per generation told by this object: generation, num_evaluations, batch_size,
+    num_invalid, num_new, num_improved, num_elites, coverage, best_fitness, mean_fitness,
+    qd_score, elapsed_s (a numpy record array)."""
+    return _records(self._history_columns())
+
+
+def _map_elites_run(self, evaluate, num_evaluations):
+    """ask / evaluate / tell until ``num_evaluations`` evaluations have been told in total (the
+    last batch is truncated, as MapElites::run). ``evaluate(genomes)`` takes an (n, d) array and
+    returns ``(fitness, descriptors)`` or ``(fitness, descriptors, valid)``."""
+    while self.num_evaluations < num_evaluations:
+        genomes = self.ask(max_size=num_evaluations - self.num_evaluations)
+        result = evaluate(genomes)
+        self.tell(*result)
+    return self
+
+
+MapElites.history = property(_map_elites_history)
+MapElites.run = _map_elites_run
+
+
+# ---- adaptation ----
+
+def _adapter_trace(self):
+    """One record per observed trial: trial (1-based), entry_index, cell_index, prior, mean,
+    stddev, ucb, observed, best_observed, max_mean, stop_threshold, stop_met, genome (sub-array)
+    and descriptor (sub-array; NaN for the controller-space baselines)."""
+    return _records(self._trace_columns())
+
+
+Adapter.trace = property(_adapter_trace)
+
+
+@dataclass
+class AdaptationResult:
+    """What ``run_adaptation`` returns."""
+
+    trace: np.recarray       #: one record per trial (see ``Adapter.trace``)
+    best_trial_index: int    #: 0-based row of ``trace`` with the best observation
+    stop_reason: str         #: 'criterion_met', 'budget_exhausted' or 'max_trials' (this loop's cap)
+
+    @property
+    def num_trials(self):
+        return len(self.trace)
+
+    @property
+    def best(self):
+        """The best trial's record."""
+        return self.trace[self.best_trial_index]
+
+    @property
+    def best_params(self):
+        """The parameters of the best trial (a copy)."""
+        return np.array(self.trace.genome[self.best_trial_index])
+
+    @property
+    def best_value(self):
+        return float(self.trace.observed[self.best_trial_index])
+
+    def to_pandas(self):
+        """The trace as a DataFrame (genome -> genome0.., descriptor -> descriptor0..)."""
+        return _records_to_pandas(self.trace)
+
+
+def run_adaptation(adapter, robot, max_trials=None, callback=None):
+    """Adapts with ``adapter`` on a robot given as a Python callable.
+
+    Each trial: ``p = adapter.propose()``, ``value = robot(p.genome)`` (a read-only float64
+    array of the controller's parameters; the physical-robot case), ``adapter.observe(value)``,
+    then ``callback(trial, p, value)`` when given (``trial`` counts from 1). The loop ends when
+    ``adapter.should_stop()`` (its stop rule or budget) or after ``max_trials`` trials.
+
+    Returns an AdaptationResult (the trace as a numpy record array, ``.to_pandas()``).
+    Raises ValueError when the robot returns a value that is not a finite number.
+    """
+    if max_trials is not None and max_trials < 1:
+        raise ValueError(f"run_adaptation: max_trials = {max_trials}, expected >= 1 or None")
+    trials = 0
+    capped = False
+    while not adapter.should_stop():
+        if max_trials is not None and trials >= max_trials:
+            capped = True
+            break
+        p = adapter.propose()
+        raw = robot(p.genome)
+        try:
+            value = float(raw)
+        except (TypeError, ValueError):
+            raise ValueError(f"run_adaptation: the robot returned {raw!r} for trial "
+                             f"{trials + 1}, expected a number") from None
+        if not math.isfinite(value):
+            raise ValueError(f"run_adaptation: the robot returned {value!r} for trial "
+                             f"{trials + 1}, expected a finite number")
+        adapter.observe(value)
+        trials += 1
+        if callback is not None:
+            callback(trials, p, value)
+    reason = "max_trials" if capped else adapter.stop_reason
+    return AdaptationResult(adapter.trace, adapter.best_trial_index, reason)
+
+
+def __getattr__(name):
+    # ite.plot imports matplotlib: only when asked for
+    if name == "plot":
+        import importlib
+
+        module = importlib.import_module(".plot", __name__)
+        globals()["plot"] = module
+        return module
+    raise AttributeError(f"module 'ite' has no attribute {name!r}")

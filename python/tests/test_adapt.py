@@ -1,0 +1,99 @@
+"""Adaptation: M-BOA and the baselines from Python propose what the C++ adapters propose for the
+same map, seed and observations (reference_run.cpp); run_adaptation with a Python callable."""
+import json
+
+import numpy as np
+import pytest
+
+import ite
+import toy
+
+TRIALS = 12
+
+
+def _make(method, m, seed, trials):
+    if method == "ite":
+        return ite.Mboa(m, max_trials=trials)
+    if method == "random":
+        return ite.RandomSearch(m, max_trials=trials, seed=seed)
+    if method == "bo-noprior":
+        return ite.BoNoPrior(m, max_trials=trials, seed=seed)
+    if method == "bo-params":
+        return ite.BoParams(genome_dim=m.genome_dim, max_trials=trials, seed=seed,
+                            num_random_candidates=200, num_local_candidates=200)
+    if method == "policy-gradient":
+        return ite.PolicyGradient(m.genomes[0], max_trials=trials, seed=seed)
+    raise ValueError(method)
+
+
+@pytest.mark.parametrize("method", ["ite", "random", "bo-noprior", "bo-params",
+                                    "policy-gradient"])
+def test_proposals_equal_the_cpp_adapter(method, hexapod_map, reference):
+    from conftest import HEXAPOD_MAP
+
+    lines = reference("adapt", method, HEXAPOD_MAP, 4, TRIALS).splitlines()
+    adapter = _make(method, hexapod_map, 4, TRIALS)
+    result = ite.run_adaptation(adapter, toy.toy_observation)
+    assert result.num_trials == len(lines) >= 1
+    t = result.trace
+    for k, line in enumerate(lines):
+        v = line.split()
+        assert int(v[0]) == t.entry_index[k] and int(v[1]) == t.cell_index[k], f"trial {k + 1}"
+        assert float(v[2]) == t.observed[k]
+        for j, name in enumerate(("mean", "stddev", "ucb")):
+            a, b = float(v[3 + j]), t[name][k]
+            assert (np.isnan(a) and np.isnan(b)) or a == b, f"trial {k + 1} {name}"
+        np.testing.assert_array_equal(np.array(v[6:], dtype=float), t.genome[k])
+
+
+def test_mboa_first_proposal_is_the_best_map_entry(hexapod_map):
+    mboa = ite.Mboa(hexapod_map)
+    p = mboa.propose()
+    assert p.entry_index == int(np.argmax(hexapod_map.fitness))
+    np.testing.assert_array_equal(p.genome, hexapod_map.genomes[p.entry_index])
+    np.testing.assert_array_equal(mboa.mean, hexapod_map.fitness)  # no data: mean = prior
+    assert mboa.num_entries == len(hexapod_map)
+    with pytest.raises(ValueError, match="waiting"):
+        mboa.propose()
+
+
+def test_run_adaptation_stops_and_reports(hexapod_map):
+    # a "damaged robot": half the map's prediction
+    fitness = {tuple(g): f for g, f in zip(hexapod_map.genomes.tolist(), hexapod_map.fitness)}
+    seen = []
+    result = ite.run_adaptation(ite.Mboa(hexapod_map), lambda x: 0.5 * fitness[tuple(x.tolist())],
+                                callback=lambda k, p, v: seen.append((k, p.entry_index, v)))
+    assert result.stop_reason in ("criterion_met", "budget_exhausted")
+    assert [s[0] for s in seen] == list(range(1, result.num_trials + 1))
+    assert result.best_value == max(result.trace.observed)
+    np.testing.assert_array_equal(result.best_params, result.trace.genome[result.best_trial_index])
+    assert result.trace.trial[0] == 1 and result.trace.descriptor.shape == (result.num_trials, 6)
+    pytest.importorskip("pandas")
+    df = result.to_pandas()
+    assert len(df) == result.num_trials and "genome35" in df.columns and "descriptor5" in df.columns
+
+
+def test_max_trials_caps_the_loop(hexapod_map):
+    result = ite.run_adaptation(ite.RandomSearch(hexapod_map, max_trials=10, seed=1),
+                                lambda x: 0.0, max_trials=3)
+    assert result.num_trials == 3 and result.stop_reason == "max_trials"
+
+
+def test_mboa_state_restores_the_session(hexapod_map):
+    a = ite.Mboa(hexapod_map)
+    for _ in range(3):
+        p = a.propose()
+        a.observe(toy.toy_observation(p.genome))
+    state = a.state()
+    assert json.loads(state)["format"] == "ite.mboa_state"
+    b = ite.Mboa.restore(hexapod_map, state)
+    assert b.num_trials == 3
+    pa, pb = a.propose(), b.propose()
+    assert pa.entry_index == pb.entry_index and pa.ucb == pb.ucb
+
+
+def test_robot_returning_nan_raises(hexapod_map):
+    with pytest.raises(ValueError, match="expected a finite number"):
+        ite.run_adaptation(ite.Mboa(hexapod_map), lambda x: float("nan"))
+    with pytest.raises(ValueError, match="expected a number"):
+        ite.run_adaptation(ite.Mboa(hexapod_map), lambda x: "fast")
