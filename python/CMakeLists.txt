@@ -97,6 +97,7 @@ if(ITE_BUILD_TESTS)
   foreach(name map map_elites adapt errors plot examples)
     add_test(NAME python.${name}
              COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                     --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest-${name}
                      ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_${name}.py)
     set(labels "python;unit")
     if(name STREQUAL "examples")
