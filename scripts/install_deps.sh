@@ -9,7 +9,7 @@ packages=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   zlib1g-dev libopenmpi-dev openmpi-bin
   libmujoco-dev libqhull-dev libgl-dev libopengl-dev libosmesa6-dev ffmpeg python3 python3-matplotlib python3-numpy
-  pybind11-dev python3-dev python3-pytest
+  pybind11-dev python3-dev python3-pytest python3-pandas
 )
 
 missing=()

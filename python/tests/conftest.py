@@ -24,7 +24,7 @@ def reference():
     """Runs ite_py_reference (python/tests/reference_run.cpp) and returns its stdout."""
     exe = os.environ.get("ITE_PY_REFERENCE", "")
     if not exe or not os.path.exists(exe):
-        pytest.skip("ITE_PY_REFERENCE is not set (run through ctest)")
+        pytest.fail("ITE_PY_REFERENCE is not set or missing: run these tests through ctest")
 
     def run(*args):
         r = subprocess.run([exe] + [str(a) for a in args], capture_output=True, text=True,
@@ -38,7 +38,12 @@ def reference():
 @pytest.fixture(scope="session")
 def cli():
     """The ite CLI of the same build, when it was built (ITE_CLI)."""
-    exe = os.environ.get("ITE_CLI", "")
-    if not exe or not os.path.exists(exe):
-        pytest.skip("the ite CLI is not built in this build tree (ITE_CLI)")
+    if "ITE_CLI" not in os.environ:
+        pytest.fail("ITE_CLI is not set: run these tests through ctest")
+    exe = os.environ["ITE_CLI"]
+    if not exe:
+        # ctest sets ITE_CLI empty in a build without the CLI (the core preset, no physics)
+        pytest.skip("this build has no ite CLI (ITE_WITH_ODE=OFF)")
+    if not os.path.exists(exe):
+        pytest.fail(f"ITE_CLI={exe} does not exist")
     return exe

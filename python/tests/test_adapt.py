@@ -68,7 +68,7 @@ def test_run_adaptation_stops_and_reports(hexapod_map):
     assert result.best_value == max(result.trace.observed)
     np.testing.assert_array_equal(result.best_params, result.trace.genome[result.best_trial_index])
     assert result.trace.trial[0] == 1 and result.trace.descriptor.shape == (result.num_trials, 6)
-    pytest.importorskip("pandas")
+    __import__("pandas")  # installed by scripts/install_deps.sh: never skipped
     df = result.to_pandas()
     assert len(df) == result.num_trials and "genome35" in df.columns and "descriptor5" in df.columns
 

@@ -59,7 +59,7 @@ def test_csv_and_pandas_equal_the_arrays(hexapod_map):
     np.testing.assert_array_equal(rows[:, 2], m.fitness)
     np.testing.assert_array_equal(rows[:, 3:9], m.descriptors)
     np.testing.assert_array_equal(rows[:, 9:], m.genomes)
-    pd = pytest.importorskip("pandas")
+    pd = __import__("pandas")  # installed by scripts/install_deps.sh: never skipped
     df = m.to_pandas()
     assert list(df.columns) == header
     assert isinstance(df, pd.DataFrame) and len(df) == len(m)
