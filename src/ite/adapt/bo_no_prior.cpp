@@ -12,7 +12,7 @@ BoNoPrior::BoNoPrior(const Repertoire& repertoire,
         repertoire.with_constant_prior(prior_mean.value_or(repertoire.mean_prior())))),
       mboa_(*flat_, config),
       rng_(rng) {
-  result_.trace.reserve(static_cast<std::size_t>(config.max_trials));
+  result_.trace.reserve(static_cast<std::size_t>(detail::reserved_trials(config.max_trials)));
 }
 
 Proposal BoNoPrior::propose() {

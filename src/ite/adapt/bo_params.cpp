@@ -78,8 +78,8 @@ BoParams::BoParams(const BoParamsConfig& config, Rng rng, std::optional<std::vec
                                                   + ", expected in [0, 1]");
     }
   }
-  gp_.reserve(config_.max_trials);
-  result_.trace.reserve(static_cast<std::size_t>(config_.max_trials));
+  gp_.reserve(detail::reserved_trials(config_.max_trials));
+  result_.trace.reserve(static_cast<std::size_t>(detail::reserved_trials(config_.max_trials)));
 }
 
 std::pair<Eigen::Index, double> BoParams::best_ucb(const Eigen::MatrixXd& points) {

@@ -52,8 +52,8 @@ Mboa::Mboa(const Repertoire& repertoire, const MboaConfig& config)
     : repertoire_(&repertoire),
       config_((config.validate(), config)),
       posterior_(config_.gp_config(), repertoire.descriptors(), repertoire.priors()) {
-  posterior_.reserve(config_.max_trials);
-  result_.trace.reserve(static_cast<std::size_t>(config_.max_trials));
+  posterior_.reserve(detail::reserved_trials(config_.max_trials));
+  result_.trace.reserve(static_cast<std::size_t>(detail::reserved_trials(config_.max_trials)));
 }
 
 Mboa Mboa::restore(const Repertoire& repertoire, const MboaState& state) {

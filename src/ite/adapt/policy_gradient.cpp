@@ -43,7 +43,7 @@ PolicyGradient::PolicyGradient(const PolicyGradientConfig& config,
               "PolicyGradient: start_policy[" + std::to_string(j)
                   + "] = " + detail::format_number(policy_[j]) + ", expected in [0, 1]");
   }
-  result_.trace.reserve(static_cast<std::size_t>(config_.max_trials));
+  result_.trace.reserve(static_cast<std::size_t>(detail::reserved_trials(config_.max_trials)));
 }
 
 void PolicyGradient::start_iteration() {

@@ -7,6 +7,16 @@
 
 namespace ite::adapt::detail {
 
+/// The trials an adapter reserves memory for up front: its budget, at most this many (a GP of
+/// n trials holds n^2 numbers; beyond this it grows as trials come, so a large budget that is
+/// not used costs nothing).
+inline constexpr int kMaxReservedTrials = 256;
+
+/// min(max_trials, kMaxReservedTrials)
+[[nodiscard]] inline int reserved_trials(int max_trials) {
+  return max_trials < kMaxReservedTrials ? max_trials : kMaxReservedTrials;
+}
+
 /// @throws std::invalid_argument naming `where` if a proposal is pending or the budget is spent
 void check_can_propose(const char* where, bool pending, int num_trials, int max_trials);
 
