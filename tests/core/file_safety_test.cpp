@@ -1,14 +1,13 @@
 // Locks and the cleanup of killed writers' temporaries (issue 17, items 3 and 4).
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "ite/core/atomic_file.hpp"
 #include "ite/core/error.hpp"
@@ -40,7 +39,9 @@ pid_t dead_pid() {
   return pid;
 }
 
-void touch(const std::filesystem::path& p) { std::ofstream(p) << "x"; }
+void touch(const std::filesystem::path& p) {
+  std::ofstream(p) << "x";
+}
 
 TEST(FileLockTest, ASecondHolderIsRefusedNamingTheFirstProcess) {
   const auto dir = fresh_dir("lock");
@@ -48,9 +49,9 @@ TEST(FileLockTest, ASecondHolderIsRefusedNamingTheFirstProcess) {
   EXPECT_TRUE(first.held());
   // flock is per open file: a second acquisition conflicts, also in the same process
   EXPECT_THAT([&] { (void)FileLock::acquire(dir / ".ite.lock", "the run folder X"); },
-              ThrowsMessage<IoError>(AllOf(HasSubstr("the run folder X is in use by process "
-                                                     + std::to_string(::getpid())),
-                                           HasSubstr(".ite.lock"))));
+              ThrowsMessage<IoError>(AllOf(
+                  HasSubstr("the run folder X is in use by process " + std::to_string(::getpid())),
+                  HasSubstr(".ite.lock"))));
 }
 
 TEST(FileLockTest, TheLockIsReleasedWithItsObject) {
@@ -72,11 +73,11 @@ TEST(StaleTemporariesTest, OnlyOursOfDeadProcessesAreRemoved) {
   const auto dir = fresh_dir("stale");
   const std::string dead = std::to_string(dead_pid());
   const std::string alive = std::to_string(::getpid());
-  touch(dir / (".map.toml.tmp." + dead));         // ours, dead: removed
-  touch(dir / (".map.500.bin.tmp." + dead));      // ours, dead: removed
-  touch(dir / (".stats.csv.tmp." + alive));       // ours, alive: kept (being written)
-  touch(dir / (".notes.txt.tmp." + dead));        // not ours: kept
-  touch(dir / (".map.toml.tmp." + dead + "x"));   // not the pattern: kept
+  touch(dir / (".map.toml.tmp." + dead));        // ours, dead: removed
+  touch(dir / (".map.500.bin.tmp." + dead));     // ours, dead: removed
+  touch(dir / (".stats.csv.tmp." + alive));      // ours, alive: kept (being written)
+  touch(dir / (".notes.txt.tmp." + dead));       // not ours: kept
+  touch(dir / (".map.toml.tmp." + dead + "x"));  // not the pattern: kept
   touch(dir / "map.toml");
   const auto is_ours = [](std::string_view name) {
     return name == "map.toml" || name == "stats.csv"

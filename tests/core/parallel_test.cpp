@@ -165,7 +165,9 @@ TEST(ParallelForEachIndexTest, AThreadThatCannotStartIsAnErrorNotACrashOrAHang) 
   EXPECT_EXIT(exit_with_start_outcome([] {
                 parallel_for_each_index(
                     1000, 256, [] { return std::make_unique<int>(0); },
-                    [](int&, std::size_t) { std::this_thread::sleep_for(std::chrono::microseconds(10)); });
+                    [](int&, std::size_t) {
+                      std::this_thread::sleep_for(std::chrono::microseconds(10));
+                    });
               }),
               testing::ExitedWithCode(0), "");
 }

@@ -1,9 +1,5 @@
 // The map reader checks the format's invariants even when the payload's CRC is consistent (a
 // buggy writer, a hand edit): issue 17, items 6 and 7.
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-#include <zlib.h>
-
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -15,10 +11,13 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+#include <zlib.h>
 
 #include "ite/core/error.hpp"
 #include "ite/io/map_io.hpp"
-#include <unistd.h>
 
 namespace ite::io {
 namespace {
@@ -111,9 +110,9 @@ TEST(MapInvariantsTest, ANonFiniteDescriptorOrFitnessIsRefused) {
   MapFile map = small_map();
   map.elites[2].descriptor[1] = std::numeric_limits<double>::infinity();
   const auto dir = written("inf_descriptor", map);
-  EXPECT_THAT([&] { (void)read_map(dir); },
-              ThrowsMessage<IoError>(AllOf(HasSubstr("record 2"),
-                                           HasSubstr("descriptor[1] = inf"))));
+  EXPECT_THAT(
+      [&] { (void)read_map(dir); },
+      ThrowsMessage<IoError>(AllOf(HasSubstr("record 2"), HasSubstr("descriptor[1] = inf"))));
   map = small_map();
   map.elites[2].fitness = std::numeric_limits<double>::quiet_NaN();
   const auto dir2 = written("nan_fitness", map);
@@ -125,9 +124,9 @@ TEST(MapInvariantsTest, TwoElitesInOneCellAreRefused) {
   MapFile map = small_map();
   map.elites.push_back(map.elites[1]);
   const auto dir = written("duplicate", map);
-  EXPECT_THAT([&] { (void)read_map(dir); },
-              ThrowsMessage<IoError>(AllOf(HasSubstr("record 3"),
-                                           HasSubstr("holds a second elite"))));
+  EXPECT_THAT(
+      [&] { (void)read_map(dir); },
+      ThrowsMessage<IoError>(AllOf(HasSubstr("record 3"), HasSubstr("holds a second elite"))));
 }
 
 TEST(MapInvariantsTest, AnEvaluationIndexBeyondTheMapsEvaluationsIsRefused) {
@@ -135,8 +134,7 @@ TEST(MapInvariantsTest, AnEvaluationIndexBeyondTheMapsEvaluationsIsRefused) {
   map.elites[2].evaluation_index = 100;  // evaluations are numbered 0..99
   const auto dir = written("evaluation", map);
   EXPECT_THAT([&] { (void)read_map(dir); },
-              ThrowsMessage<IoError>(AllOf(HasSubstr("record 2"),
-                                           HasSubstr("evaluation index 100"),
+              ThrowsMessage<IoError>(AllOf(HasSubstr("record 2"), HasSubstr("evaluation index 100"),
                                            HasSubstr("100 evaluations"))));
   // a map that does not know its evaluations (an imported 2015 archive) is not judged
   map.info.num_evaluations = 0;
@@ -147,10 +145,10 @@ TEST(MapInvariantsTest, AnEvaluationIndexBeyondTheMapsEvaluationsIsRefused) {
 void rewrite_payload(const std::filesystem::path& dir, const std::string& raw) {
   uLongf packed_size = compressBound(static_cast<uLong>(raw.size()));
   std::string packed(packed_size, '\0');
-  ASSERT_EQ(compress2(reinterpret_cast<Bytef*>(packed.data()), &packed_size,
-                      reinterpret_cast<const Bytef*>(raw.data()), static_cast<uLong>(raw.size()),
-                      6),
-            Z_OK);
+  ASSERT_EQ(
+      compress2(reinterpret_cast<Bytef*>(packed.data()), &packed_size,
+                reinterpret_cast<const Bytef*>(raw.data()), static_cast<uLong>(raw.size()), 6),
+      Z_OK);
   packed.resize(packed_size);
   const auto crc = static_cast<std::uint32_t>(
       crc32(0L, reinterpret_cast<const Bytef*>(raw.data()), static_cast<uInt>(raw.size())));
@@ -169,10 +167,10 @@ std::string raw_payload(const std::filesystem::path& dir, std::size_t raw_bytes)
   const std::string packed = slurp(dir / payload_name(dir));
   std::string raw(raw_bytes, '\0');
   uLongf size = static_cast<uLongf>(raw.size());
-  EXPECT_EQ(uncompress(reinterpret_cast<Bytef*>(raw.data()), &size,
-                       reinterpret_cast<const Bytef*>(packed.data()),
-                       static_cast<uLong>(packed.size())),
-            Z_OK);
+  EXPECT_EQ(
+      uncompress(reinterpret_cast<Bytef*>(raw.data()), &size,
+                 reinterpret_cast<const Bytef*>(packed.data()), static_cast<uLong>(packed.size())),
+      Z_OK);
   raw.resize(size);
   return raw;
 }

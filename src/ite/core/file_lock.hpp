@@ -23,7 +23,9 @@ class FileLock {
 
   FileLock(const FileLock&) = delete;
   FileLock& operator=(const FileLock&) = delete;
+
   FileLock(FileLock&& other) noexcept : fd_(other.fd_) { other.fd_ = -1; }
+
   FileLock& operator=(FileLock&& other) noexcept;
   ~FileLock();
 

@@ -5,9 +5,12 @@
 #include <cstdlib>
 #include <fmt/format.h>
 #include <fstream>
+#include <optional>
 #include <sstream>
+#include <utility>
 
 #include "ite/core/error.hpp"
+#include "ite/core/number.hpp"
 
 namespace ite::io {
 
@@ -48,22 +51,22 @@ MapFile read_ite2015_text(const std::filesystem::path& path, qd::CellSpace cells
   int number = 0;
   while (std::getline(in, line)) {
     ++number;
+    line.resize(strip_comment(line).size());  // '#' starts a comment anywhere on a line
     const std::size_t first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos || line[first] == '#') {
+    if (first == std::string::npos) {
       continue;
     }
     std::istringstream s(line);
     std::vector<double> values;
     std::string tok;
     while (s >> tok) {
-      char* end = nullptr;
-      errno = 0;
-      const double v = std::strtod(tok.c_str(), &end);
-      if (end == tok.c_str() || *end != '\0' || errno == ERANGE || !std::isfinite(v)) {
+      const std::optional<double> v = parse_real(tok);
+      if (!v) {
         throw ConfigError(fmt::format("{}:{}: value {} ('{}') is not a finite number",
-                                      path.string(), number, values.size() + 1, tok));
+                                      path.string(), number, values.size() + 1,
+                                      quote_for_message(tok)));
       }
-      values.push_back(v);
+      values.push_back(*v);
     }
     if (values.size() != expected) {
       throw ConfigError(fmt::format("{}:{}: found {} numbers, expected {} ({} descriptor values, "
@@ -78,6 +81,25 @@ MapFile read_ite2015_text(const std::filesystem::path& path, qd::CellSpace cells
       if (genome[k] < 0.0 || genome[k] > 1.0) {
         throw ConfigError(fmt::format("{}:{}: parameter p{} = {}, expected a number in [0, 1]",
                                       path.string(), number, k, genome[k]));
+      }
+    }
+    // a value outside the cells' box would land in a clamped cell and be exported as it is
+    const auto [lower, upper] = std::visit(
+        [](const auto& c) {
+          using T = std::decay_t<decltype(c)>;
+          if constexpr (std::is_same_v<T, qd::Grid>) {
+            return std::pair(c.config().lower, c.config().upper);
+          } else {
+            return std::pair(c.lower(), c.upper());
+          }
+        },
+        cells);
+    for (std::size_t k = 0; k < descriptor_dim; ++k) {
+      if (!(descriptor[k] >= lower[k] && descriptor[k] <= upper[k])) {
+        throw ConfigError(fmt::format("{}:{}: descriptor value d{} = {}, expected a number in "
+                                      "[{}, {}]",
+                                      path.string(), number, k, descriptor[k], lower[k],
+                                      upper[k]));
       }
     }
     const auto cell = archive.index_of(descriptor);

@@ -46,7 +46,7 @@ TEST(ParamsIoTest, BadValuesNameTheSourceAndTheValue) {
   EXPECT_THAT([] { (void)parse_params(numbers(35, 0.5) + "1.5", "f.txt:3"); },
               ThrowsMessage<ConfigError>(HasSubstr("f.txt:3: parameter p35 = '1.5'")));
   EXPECT_THAT([] { (void)parse_params(numbers(35, 0.5) + "nan", "x"); },
-              ThrowsMessage<ConfigError>(HasSubstr("parameter p35 = 'nan'")));
+              ThrowsMessage<ConfigError>(HasSubstr("value 36 ('nan') is not a number")));
   EXPECT_THAT([] { (void)parse_params(numbers(35, 0.5) + "abc", "x"); },
               ThrowsMessage<ConfigError>(HasSubstr("('abc') is not a number")));
   EXPECT_THAT([] { (void)parse_params(numbers(35, 0.5) + "-0.1", "x"); },

@@ -4,12 +4,14 @@
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 
 #include <fmt/format.h>
 
 #include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
+#include "ite/core/number.hpp"
 #include "ite/core/rng.hpp"
 
 namespace ite::robots::arm {
@@ -30,16 +32,11 @@ std::string trim(std::string_view s) {
 
 // a full-string number, or nothing
 bool parse_double(const std::string& text, double& out) {
-  if (text.empty()) {
-    return false;
+  const std::optional<double> v = parse_real(text);  // the one number grammar (README)
+  if (v) {
+    out = *v;
   }
-  std::size_t used = 0;
-  try {
-    out = std::stod(text, &used);
-  } catch (const std::exception&) {
-    return false;
-  }
-  return used == text.size() && std::isfinite(out);
+  return v.has_value();
 }
 
 bool parse_int(const std::string& text, int& out) {

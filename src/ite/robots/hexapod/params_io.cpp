@@ -5,8 +5,10 @@
 #include <cstdlib>
 #include <fmt/format.h>
 #include <fstream>
+#include <optional>
 
 #include "ite/core/error.hpp"
+#include "ite/core/number.hpp"
 
 namespace ite::robots::hexapod {
 
@@ -38,12 +40,12 @@ std::array<double, kNumParams> parse_params(std::string_view text, std::string_v
   const int first = n - kNumParams;
   for (int k = 0; k < n; ++k) {
     const std::string& tok = tokens[static_cast<std::size_t>(k)];
-    char* end = nullptr;
-    errno = 0;
-    const double v = std::strtod(tok.c_str(), &end);
-    if (end == tok.c_str() || *end != '\0' || errno == ERANGE) {
-      throw ConfigError(fmt::format("{}: value {} ('{}') is not a number", source, k + 1, tok));
+    const std::optional<double> parsed = parse_real(tok);
+    if (!parsed) {
+      throw ConfigError(fmt::format("{}: value {} ('{}') is not a number", source, k + 1,
+                                    quote_for_message(tok)));
     }
+    const double v = *parsed;
     if (k >= first) {
       if (!std::isfinite(v) || v < 0.0 || v > 1.0) {
         throw ConfigError(fmt::format("{}: parameter p{} = '{}', expected a number in [0, 1]",
@@ -69,8 +71,9 @@ std::vector<ParamsLine> read_params_file(const std::filesystem::path& path) {
   int number = 0;
   while (std::getline(in, line)) {
     ++number;
+    line.resize(strip_comment(line).size());  // '#' starts a comment anywhere on a line
     const std::size_t first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos || line[first] == '#') {
+    if (first == std::string::npos) {
       continue;
     }
     ParamsLine p;
