@@ -8,6 +8,7 @@
 #include <span>
 #include <algorithm>
 #include <iostream>
+#include <limits>
 #include <fmt/core.h>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -269,6 +270,7 @@ void run_adapt(const AdaptOptions& options) {
                                   opt.trials));
   }
   const int trials = opt.trials > 0 ? opt.trials : 20;
+  check_trials_for_method(trials, opt.method);
   if (mjcf && opt.map.empty()) {
     throw ConfigError(fmt::format("ite adapt --robot {}: --map DIR (a map of this robot) is "
                                   "required",
@@ -496,14 +498,16 @@ void add_adapt_command(CLI::App& app) {
   auto opt = std::make_shared<AdaptOptions>();
   CLI::App* cmd = app.add_subcommand(
       "adapt", "Adapt to damage with M-BOA (or a baseline) on the simulated hexapod");
-  cmd->add_option("--target", opt->target, "arm: the point to reach, X,Y in m (default -0.2,0.4)");
+  cmd->add_option("--target", opt->target, "arm: the point to reach, X,Y in m (default -0.2,0.4)")
+      ->check(non_empty_flag());
   cmd->add_option("--damage-set", opt->damage_set,
                   "arm: 'paper' runs the 14 damage conditions of Extended Data Fig. 7b");
   cmd->add_option("--map", opt->map, "the behaviour-performance map (default: the shipped map)");
   cmd->add_option("--damage", opt->damages,
                   "missing:L | shortened:L[:FACTOR] | unpowered:L | repaired:L; repeatable")
       ->take_all();
-  cmd->add_option("--slope", opt->slope_deg, "ground slope in degrees, -20..20");
+  cmd->add_option("--slope", opt->slope_deg, "ground slope in degrees, -20..20")
+      ->check(real_flag(-20.0, 20.0, false, "degrees"));
   cmd->add_option("--robot", opt->robot,
                   "hexapod (default), arm (docs/arm.md) or mjcf:FILE.xml (a legged robot of your "
                   "own on MuJoCo; --damage missing:BODY; docs/mujoco.md)");
@@ -512,14 +516,17 @@ void add_adapt_command(CLI::App& app) {
   cmd->add_option("--physics", opt->physics,
                   "physics of the simulated robot: ode or mujoco (default: the map's; another "
                   "engine than the map's is a reality gap, reported as a warning)");
-  cmd->add_option("--seed", opt->seed, "seed of the noise and of the random baselines");
+  cmd->add_option("--seed", opt->seed, "seed of the noise and of the random baselines")
+      ->check(unsigned_flag(0, std::numeric_limits<std::uint64_t>::max()));
   cmd->add_option("--noise", opt->noise,
                   "paper (each observation x N(0.95, 0.1^2), outside [0, 2.5] m -> 0; the "
                   "hexapod's default) or none (the default for MJCF robots)");
   cmd->add_option("--method", opt->method,
                   "ite (M-BOA, default) | random | bo-noprior | bo-params | policy-gradient");
   cmd->add_option("--trials", opt->trials,
-                  "trial budget (default 20; the baselines always use all of it)");
+                  "trial budget, 1..100000 (1..2000 for the methods with a Gaussian process: ite, "
+                  "bo-noprior, bo-params; default 20; the baselines always use all of it)")
+      ->check(unsigned_flag(1, 100000));
   cmd->add_option("--trace", opt->trace, "write every trial to this CSV file as it happens");
   cmd->add_flag("--external", opt->external,
                 "a physical robot: JSON lines with its driver on stdin/stdout "

@@ -17,7 +17,9 @@
 #include <set>
 #include <sstream>
 
+#include <algorithm>
 #include <fmt/core.h>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 #include <unistd.h>
@@ -127,12 +129,15 @@ void load_arm_config(const std::filesystem::path& path, ArmMapConfig& c) {
     if (!node) {
       return;
     }
+    using T = std::remove_reference_t<decltype(out)>;
     const auto v = node.template value_exact<std::int64_t>();
-    if (!v || *v < 0) {
-      throw ConfigError(fmt::format("{}:{}: {}.{} must be a non-negative integer", where,
-                                    node.node()->source().begin.line, section, key));
+    const auto max = static_cast<std::int64_t>(std::min<std::uint64_t>(
+        static_cast<std::uint64_t>(std::numeric_limits<T>::max()), kMaxStoredInteger));
+    if (!v || *v < 0 || *v > max) {
+      throw ConfigError(fmt::format("{}:{}: {}.{} must be an integer in 0..{}", where,
+                                    node.node()->source().begin.line, section, key, max));
     }
-    out = static_cast<std::remove_reference_t<decltype(out)>>(*v);
+    out = static_cast<T>(*v);
   };
   const auto number = [&](const char* section, const char* key, double& out) {
     const auto node = root[section][key];
@@ -460,6 +465,7 @@ void run_arm_adapt(const ArmAdaptOptions& options) {
         fmt::format("--trials {}: expected a number of trials in 1..100000", opt.trials));
   }
   const int trials = opt.trials > 0 ? opt.trials : arm::kDefaultMaxTrials;
+  check_trials_for_method(trials, opt.method);
   if (!opt.damage_set.empty() && opt.damage_set != "paper") {
     throw ConfigError(
         fmt::format("--damage-set '{}': expected 'paper' (the 14 conditions of "

@@ -316,7 +316,8 @@ void add_common_flags(CLI::App* cmd, ExperimentOptions& opt) {
                   "output folder (default experiments/arm; resumable: finished cells are kept)");
   cmd->add_option("--threads", opt.threads, "worker threads (default: all cores)")
       ->check(threads_validator());
-  cmd->add_option("--seed", opt.seed, "the experiment's seed (each cell derives its own)");
+  cmd->add_option("--seed", opt.seed, "the experiment's seed (each cell derives its own)")
+      ->check(unsigned_flag(0, kMaxStoredInteger));
   cmd->add_flag("--json", opt.json, "end with the summary as one JSON object on stdout");
   cmd->add_flag("--quiet", opt.quiet, "no progress on stderr");
   cmd->add_flag("--no-figures", opt.no_figures, "write the CSV and JSON files only");
@@ -332,8 +333,10 @@ void add_arm_experiment(CLI::App& experiment) {
   add_common_flags(arm_cmd, *opt);
   arm_cmd->add_option("--replicates", arm_opt->replicates,
                       "replicates per condition (default: 15 at --scale paper, the default, "
-                      "3 at small)");
-  arm_cmd->add_option("--trials", arm_opt->trials, "trials per run (default 30)");
+                      "3 at small)")
+      ->check(unsigned_flag(1, 100000));
+  arm_cmd->add_option("--trials", arm_opt->trials, "trials per run (default 30)")
+      ->check(unsigned_flag(1, 2000));
   arm_cmd->add_option("--map", arm_opt->map, "the arm map (default: the shipped data/maps/arm)");
   arm_cmd->callback([opt, arm_opt] { run_arm_experiment(*opt, *arm_opt); });
 }

@@ -1,11 +1,12 @@
 #include "apps/ite/cli_checks.hpp"
 
-#include <fmt/core.h>
-
 #include <fstream>
 #include <system_error>
 
+#include <fmt/core.h>
+
 #include "ite/core/error.hpp"
+#include "ite/core/number.hpp"
 #include "ite/core/parallel.hpp"
 
 namespace ite::app {
@@ -36,26 +37,66 @@ bool is_map_folder_name(const std::string& name) {
 
 }  // namespace
 
+CLI::Validator unsigned_flag(std::uint64_t min, std::uint64_t max) {
+  return CLI::Validator(
+      [min, max](std::string& text) -> std::string {
+        const std::optional<std::uint64_t> n = parse_unsigned(text);
+        if (!n || *n < min || *n > max) {
+          return fmt::format("'{}': expected an integer in {}..{}", quote_for_message(text), min,
+                             max);
+        }
+        return {};
+      },
+      fmt::format("{}..{}", min, max), "integer");
+}
+
+CLI::Validator real_flag(double min, double max, bool min_open, const std::string& what) {
+  return CLI::Validator(
+      [min, max, min_open, what](std::string& text) -> std::string {
+        const std::optional<double> x = parse_real(text);
+        if (!x || *x > max || (min_open ? *x <= min : *x < min)) {
+          return fmt::format("'{}': expected {} in {}{}, {}] (a decimal number: no hex, no inf)",
+                             quote_for_message(text), what, min_open ? "(" : "[", min, max);
+        }
+        return {};
+      },
+      fmt::format("{}{}, {}]", min_open ? "(" : "[", min, max), "real");
+}
+
+CLI::Validator non_empty_flag() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        return text.find_first_not_of(" \t") == std::string::npos ? "'': expected a value" : "";
+      },
+      "", "non-empty");
+}
+
 CLI::Validator threads_validator() {
   return CLI::Validator(
       [](std::string& text) -> std::string {
         const int max = max_num_threads();
-        long long n = -1;
-        std::size_t used = 0;
-        try {
-          n = std::stoll(text, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used == 0 || used != text.size() || n < 0 || n > max) {
-          return fmt::format("'{}': expected 0 (all {} hardware threads) or 1..{} ({} x the "
-                             "hardware threads)",
-                             text.size() > 40 ? text.substr(0, 40) + "..." : text,
-                             hardware_threads(), max, kMaxThreadsPerHardwareThread);
+        const std::optional<std::uint64_t> n = parse_unsigned(text);
+        if (!n || *n > static_cast<std::uint64_t>(max)) {
+          return fmt::format(
+              "'{}': expected 0 (all {} hardware threads) or 1..{} ({} x the "
+              "hardware threads)",
+              quote_for_message(text), hardware_threads(), max, kMaxThreadsPerHardwareThread);
         }
         return {};
       },
       "0..MAX", "threads");
+}
+
+void check_trials_for_method(int trials, const std::string& method) {
+  const bool gp =
+      method == "ite" || method == "bo-noprior" || method == "bo-params" || method == "bo";
+  if (gp && trials > kMaxGpTrials) {
+    throw ConfigError(
+        fmt::format("--trials {}: --method {} keeps a Gaussian process of every "
+                    "trial (n^2 numbers): expected 1..{} trials (random and "
+                    "policy-gradient take up to 100000)",
+                    trials, method, kMaxGpTrials));
+  }
 }
 
 bool is_map_folder_file(const fs::path& path) {
@@ -68,23 +109,23 @@ bool is_map_folder_file(const fs::path& path) {
   return fs::is_regular_file(header, ec) && is_ite_map_header(header);
 }
 
-void refuse_overwriting_inputs(const fs::path& out, const std::string& flag,
+void refuse_overwriting_inputs(const fs::path& out,
+                               const std::string& flag,
                                const std::vector<fs::path>& inputs) {
   const fs::path target = canonical_or_weak(out);
   std::error_code ec;
   for (const fs::path& input : inputs) {
     const fs::path in = canonical_or_weak(input);
     // a map given as its folder or its map.toml: every file of the folder is an input
-    const fs::path folder = fs::is_directory(in, ec) ? in
+    const fs::path folder = fs::is_directory(in, ec)      ? in
                             : in.filename() == "map.toml" ? in.parent_path()
                                                           : fs::path();
     if (target == in
         || (!folder.empty() && target.parent_path() == folder
             && is_map_folder_name(target.filename().string()))) {
-      throw ConfigError(fmt::format("{} {}: is {} (an input of this command); choose another file",
-                                    flag, out.string(),
-                                    target == in ? input.string()
-                                                 : "a file of the map " + folder.string()));
+      throw ConfigError(fmt::format(
+          "{} {}: is {} (an input of this command); choose another file", flag, out.string(),
+          target == in ? input.string() : "a file of the map " + folder.string()));
     }
   }
   if (is_map_folder_file(target)) {

@@ -22,6 +22,7 @@
 #include "apps/ite/physics_option.hpp"
 #include "ite/core/atomic_file.hpp"
 #include "ite/core/error.hpp"
+#include "ite/core/number.hpp"
 #include "ite/core/parallel.hpp"
 #include "ite/robots/hexapod/damage.hpp"
 #include "ite/robots/hexapod/evaluator.hpp"
@@ -320,15 +321,10 @@ std::vector<double> parse_number_list(const std::string& text, const std::string
   std::vector<double> out;
   std::string token;
   while (in >> token) {
-    std::size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(token, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != token.size() || !accept(v)) {
-      throw ConfigError(fmt::format("{}: '{}' is not {}", where, token, what));
+    const std::optional<double> parsed = parse_real(token);  // the one number grammar (README)
+    const double v = parsed.value_or(0.0);
+    if (!parsed || !accept(v)) {
+      throw ConfigError(fmt::format("{}: '{}' is not {}", where, quote_for_message(token), what));
     }
     out.push_back(v);
   }
@@ -355,7 +351,8 @@ void add_eval_command(CLI::App& app) {
                   "missing:L | shortened:L[:FACTOR] | unpowered:L | repaired:L (L in 0..5); "
                   "repeatable, or comma-separated")
       ->take_all();
-  cmd->add_option("--slope", opt->slope_deg, "ground slope in degrees, -20..20 (uphill > 0)");
+  cmd->add_option("--slope", opt->slope_deg, "ground slope in degrees, -20..20 (uphill > 0)")
+      ->check(real_flag(-20.0, 20.0, false, "degrees"));
   cmd->add_option("--threads", opt->threads, "worker threads (default: all cores)")
       ->check(threads_validator());
   cmd->add_option("--variant", opt->variant,
@@ -365,7 +362,8 @@ void add_eval_command(CLI::App& app) {
                   "physics step in s (default: the 2015 simulator's 0.015; for convergence "
                   "studies: it must divide 0.03; contacts stay sampled every 0.03 s and the "
                   "contact's spring and damper constants are kept). With --physics mujoco: "
-                  "MuJoCo's step (default 0.005) under the 0.015 s control step");
+                  "MuJoCo's step (default 0.005) under the 0.015 s control step")
+      ->check(real_flag(0.0, 1.0, true, "a step in s"));
   cmd->add_option("--telemetry", opt->telemetry,
                   "write the trial's signals (body pose and velocity, foot contacts and forces, "
                   "joint angles and torques, every step) to this CSV file; one controller only");

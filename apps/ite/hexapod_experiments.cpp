@@ -10,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fmt/core.h>
+#include <limits>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -896,16 +897,21 @@ void add_hexapod_experiments(CLI::App& experiment, Distributed& dist) {
     cmd->add_option("--map", opt->maps, "map(s) to adapt with (repeatable; default: the shipped "
                                         "map; the paper used 8 per setting)");
     cmd->add_option("--replicates", opt->replicates, "replicates per condition and map "
-                                                     "(default: by scale)");
+                                                     "(default: by scale)")
+        ->check(unsigned_flag(1, 100000));
     cmd->add_option("--trials", opt->trials,
-                    "trial budget (default: 20; knockouts and descriptors 150)");
+                    "trial budget (default: 20; knockouts and descriptors 150)")
+        ->check(unsigned_flag(1, 2000));
     if (std::string(name) == "descriptors") {
       cmd->add_option("--map-evals", opt->map_evals,
-                      "evaluations per descriptor map (default: 600 small, 200000 paper)");
+                      "evaluations per descriptor map (default: 600 small, 200000 paper)")
+          ->check(unsigned_flag(1, kMaxStoredInteger));
     }
     cmd->add_option("--only", opt->only, "run only these conditions (repeatable)");
     cmd->add_option("--method", opt->methods, "run only these methods (repeatable)");
-    cmd->add_option("--seed", opt->seed, "seed of the whole experiment")->capture_default_str();
+    cmd->add_option("--seed", opt->seed, "seed of the whole experiment")
+        ->capture_default_str()
+        ->check(unsigned_flag(0, kMaxStoredInteger));
     add_physics_option(*cmd, opt->physics);
     cmd->add_flag("--json", opt->json, "print summary.json on stdout");
     cmd->add_flag("--quiet", opt->quiet, "no progress on stderr");

@@ -10,7 +10,11 @@
 #include "apps/ite/hexapod_experiments.hpp"
 #include "apps/ite/physics_option.hpp"
 #include "ite/core/error.hpp"
+#include "ite/core/number.hpp"
 #include "ite/core/version.hpp"
+
+// an error line is cut here: a value of a megabyte is not echoed whole
+constexpr std::size_t kMaxMessage = 2000;
 
 int main(int argc, char** argv) {
   ite::app::Distributed dist(&argc, &argv);
@@ -41,15 +45,16 @@ int main(int argc, char** argv) {
     if (e.get_exit_code() == 0) {
       return app.exit(e);
     }
-    fmt::print(stderr, "error: {} (see 'ite --help')\n", e.what());
+    fmt::print(stderr, "error: {} (see 'ite --help')\n",
+               ite::quote_for_message(e.what(), kMaxMessage));
     code = 2;
   } catch (const ite::app::Interrupted&) {
     code = 130;
   } catch (const ite::ConfigError& e) {
-    fmt::print(stderr, "error{}: {}\n", rank, e.what());
+    fmt::print(stderr, "error{}: {}\n", rank, ite::quote_for_message(e.what(), kMaxMessage));
     code = 2;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "error{}: {}\n", rank, e.what());
+    fmt::print(stderr, "error{}: {}\n", rank, ite::quote_for_message(e.what(), kMaxMessage));
     code = 1;
   }
   if (code != 0 && code != 130) {

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fmt/core.h>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -298,10 +299,12 @@ void add_map_command(CLI::App& app, Distributed& dist) {
       "map", "Build a behaviour-performance map with MAP-Elites (or: map info|import|export)");
   cmd->add_option("--robot", opt->robot,
                   "robot: hexapod (default), arm (docs/arm.md) or mjcf:FILE.xml (docs/mujoco.md)");
-  cmd->add_option("--evals", opt->evals, "evaluation budget (total, also when resuming)");
+  cmd->add_option("--evals", opt->evals, "evaluation budget (total, also when resuming)")
+      ->check(unsigned_flag(1, kMaxStoredInteger));
   cmd->add_option("--threads", opt->threads, "worker threads per process (default: all cores)")
       ->check(threads_validator());
   cmd->add_option("--seed", opt->seed, "random seed (default 1)")
+      ->check(unsigned_flag(0, kMaxStoredInteger))
       ->each([opt](const std::string&) { opt->seed_given = true; });
   cmd->add_option("--out", opt->out, "run directory (map, checkpoints, stats.csv, config)");
   cmd->add_option("--descriptor", opt->descriptor, "behaviour descriptor (default: duty)");
@@ -312,7 +315,8 @@ void add_map_command(CLI::App& app, Distributed& dist) {
                                            "(configs/map_hexapod.toml lists every key)");
   cmd->add_option("--resume", opt->resume, "continue the run in this directory");
   cmd->add_option("--checkpoint-every", opt->checkpoint_every,
-                  "generations between checkpoints (default 10)");
+                  "generations between checkpoints (default 10)")
+      ->check(unsigned_flag(1, std::numeric_limits<int>::max()));
   cmd->add_flag("--quiet", opt->quiet, "no progress on stderr");
 
   auto info_path = std::make_shared<std::string>();

@@ -7,6 +7,7 @@
 #include <toml++/toml.h>
 
 #include "ite/core/error.hpp"
+#include "ite/core/number.hpp"
 #include "ite/robots/hexapod/damage.hpp"
 #include "ite/robots/hexapod/descriptor.hpp"
 #include "ite/sim/physics.hpp"
@@ -54,7 +55,10 @@ void MapRunConfig::validate() const {
     throw ConfigError(fmt::format("map config: {} = {}, expected {}", field, value, expected));
   };
   if (robot != "hexapod") {
-    fail("robot", robot, "'hexapod' or 'arm'");
+    throw ConfigError(fmt::format("map config: [map] robot = '{}', but this is a run of the "
+                                  "hexapod (ite map without --robot, or --robot hexapod); run "
+                                  "that config with --robot {}",
+                                  quote_for_message(robot), quote_for_message(robot)));
   }
   (void)sim::parse_physics(physics, "map config: physics");
   if (physics == "mujoco" && evaluation.dt_s != robots::hexapod::EvalConfig{}.dt_s) {
@@ -169,6 +173,17 @@ std::string MapRunConfig::to_toml() const {
 
 namespace {
 
+/// a TOML value as the file writes it, for messages
+std::string toml_text(const toml::node& node) {
+  std::ostringstream out;
+  node.visit([&](const auto& v) { out << v; });
+  return out.str();
+}
+
+}  // namespace
+
+namespace {
+
 class Loader {
  public:
   Loader(const toml::table& root, std::string path) : root_(root), path_(std::move(path)) {}
@@ -222,9 +237,12 @@ class Loader {
       out = *v;
     } else {
       const auto v = n.value_exact<std::int64_t>();
-      if (!v || *v < 0 || (std::is_same_v<T, int> && *v > std::numeric_limits<int>::max())) {
-        throw ConfigError(fmt::format("{}:{}: {}.{} must be a non-negative integer", path_, line,
-                                      section, key));
+      const std::int64_t max = std::is_same_v<T, int> ? std::numeric_limits<int>::max()
+                                                      : std::numeric_limits<std::int64_t>::max();
+      if (!v || *v < 0 || *v > max) {
+        throw ConfigError(fmt::format("{}:{}: {}.{} = {}, expected an integer in 0..{}", path_,
+                                      line, section, key,
+                                      quote_for_message(toml_text(*n.node())), max));
       }
       out = static_cast<T>(*v);
     }

@@ -85,8 +85,10 @@ void add_model_command(CLI::App& app) {
                   "missing:L | shortened:L[:FACTOR] | unpowered:L | repaired:L (L in 0..5); "
                   "repeatable, or comma-separated")
       ->take_all();
-  cmd->add_option("--slope", opt->slope_deg, "ground slope in degrees, -20..20 (uphill > 0)");
-  cmd->add_option("--dt", opt->dt_s, "MuJoCo physics step in s (default 0.005)");
+  cmd->add_option("--slope", opt->slope_deg, "ground slope in degrees, -20..20 (uphill > 0)")
+      ->check(real_flag(-20.0, 20.0, false, "degrees"));
+  cmd->add_option("--dt", opt->dt_s, "MuJoCo physics step in s (default 0.005)")
+      ->check(real_flag(0.0, 1.0, true, "a step in s"));
   cmd->callback([opt] { run_model_export(*opt); });
 }
 

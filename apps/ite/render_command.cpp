@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/ite/cli_checks.hpp"
 #include "apps/ite/commands.hpp"
 #include "apps/ite/mjcf_commands.hpp"
 #include "apps/ite/physics_option.hpp"
@@ -177,7 +178,8 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("--map", opt->map, "a map directory: render one of its entries (--entry)");
   cmd->add_option("--entry", opt->entry, "entry index in the map (0-based, cell order)");
   cmd->add_option("--damage", opt->damages, "damage, as for ite eval (repeatable)");
-  cmd->add_option("--slope", opt->slope_deg, "ground slope in degrees (uphill > 0)");
+  cmd->add_option("--slope", opt->slope_deg, "ground slope in degrees (uphill > 0)")
+      ->check(real_flag(-20.0, 20.0, false, "degrees"));
   cmd->add_option("--out", opt->out, "video file: .mp4 (H.264) or .gif")->required();
   cmd->add_option("--variant", opt->variant,
                   "simulator variant: adaptation (default; falls score 0) or map")

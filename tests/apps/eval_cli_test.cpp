@@ -110,7 +110,8 @@ TEST(EvalCliTest, BadInputsGiveOneClearErrorLine) {
   expect_one_error_line(run_cli("eval --reference --damage shortened:1:-1"), "factor '-1'");
   expect_one_error_line(run_cli("eval --reference --damage exploded:1"),
                         "unknown damage kind 'exploded'");
-  expect_one_error_line(run_cli("eval --reference --slope 45"), "--slope 45");
+  expect_one_error_line(run_cli("eval --reference --slope 45"),
+                        "--slope: '45': expected degrees in [-20, 20]");
   expect_one_error_line(run_cli("eval --params-file /nonexistent.txt"), "/nonexistent.txt");
   expect_one_error_line(run_cli("eval"), "exactly one of --reference, --params or --params-file");
   expect_one_error_line(run_cli("eval --reference --variant fast"), "--variant 'fast'");

@@ -235,7 +235,7 @@ TEST(MujocoCliTest, OwnRobotTakesDamagesAndSlopesAndRefusesHexapodOnlyFlags) {
   EXPECT_EQ(b["descriptor"][3].get<double>(), 0.0) << "the removed hind-right foot";
   const auto steep = run_cli("eval " + robot + " --params \"" + params + "\" --slope 30");
   EXPECT_EQ(steep.exit_code, 2);
-  EXPECT_THAT(steep.err, HasSubstr("--slope 30: expected degrees in [-20, 20]"));
+  EXPECT_THAT(steep.err, HasSubstr("--slope: '30': expected degrees in [-20, 20]"));
   const auto bad = run_cli("eval " + robot + " --params \"" + params + "\" --damage shortened:1");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_THAT(bad.err, HasSubstr("expected missing:BODY"));
