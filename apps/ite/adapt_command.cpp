@@ -298,7 +298,13 @@ void run_adapt(const AdaptOptions& options) {
   if (map.elites.empty()) {
     throw ConfigError(fmt::format("--map {}: the map has no entries", map_path));
   }
-  const adapt::Repertoire repertoire = adapt::Repertoire::from_elites(map.elites);
+  const adapt::Repertoire repertoire = [&] {
+    try {
+      return adapt::Repertoire::from_elites(map.elites);
+    } catch (const std::invalid_argument& e) {
+      throw IoError(fmt::format("--map {}: {}", map_path, e.what()));
+    }
+  }();
   if (external) {
     run_external(opt, repertoire, trials, map_path);
     return;

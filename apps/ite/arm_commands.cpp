@@ -489,7 +489,13 @@ void run_arm_adapt(const ArmAdaptOptions& options) {
     refuse_overwriting_inputs(opt.trace, "--trace", {map_path});
   }
   const io::MapFile map = read_arm_map(map_path);
-  const adapt::Repertoire repertoire = arm::target_repertoire(map.elites, target);
+  const adapt::Repertoire repertoire = [&] {
+    try {
+      return arm::target_repertoire(map.elites, target);
+    } catch (const std::invalid_argument& e) {
+      throw IoError(fmt::format("--map {}: {}", map_path, e.what()));
+    }
+  }();
   std::string csv =
       "damage,trial,entry,cell,prior,predicted_mean,predicted_stddev,ucb,x_m,y_m,distance_m,"
       "best_distance_m,stop_met,target_x_m,target_y_m\n";

@@ -439,14 +439,17 @@ void load_map_config(const std::filesystem::path& path, MapRunConfig& c) {
   l.get("evaluation", "duration_s", c.evaluation.duration_s);
   double dt = c.evaluation.dt_s;
   l.get("evaluation", "dt_s", dt);
-  if (dt != c.evaluation.dt_s) {
-    c.evaluation = c.evaluation.with_time_step(dt);
-  }
   l.get("evaluation", "slope_deg", c.slope_deg);
   l.get_strings("evaluation", "damage", c.damage);
+  // every check of the settings names the file they come from
   try {
+    if (dt != c.evaluation.dt_s) {
+      c.evaluation = c.evaluation.with_time_step(dt);
+    }
     c.validate();
   } catch (const ConfigError& e) {
+    throw ConfigError(fmt::format("{}: {}", where, e.what()));
+  } catch (const std::invalid_argument& e) {
     throw ConfigError(fmt::format("{}: {}", where, e.what()));
   }
 }

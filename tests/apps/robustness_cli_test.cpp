@@ -400,4 +400,26 @@ TEST(RobustnessCliTest, SmallErrorsSayWhatIsExpected) {
   EXPECT_THAT(big.err, HasSubstr("bytes)"));
 }
 
+// item 14: an error about a file names it
+TEST(RobustnessCliTest, ErrorsAboutAFileNameIt) {
+  const fs::path dir = fresh("names");
+  const fs::path map = arm_map(dir);
+  std::string header = read_file(map / "map.toml");
+  const std::size_t lower = header.find("lower = [");
+  header.replace(lower, header.find(']', lower) - lower + 1, "lower = [ 0.0 ]");
+  std::ofstream(map / "map.toml") << header;
+  for (const std::string& args :
+       {"map info " + map.string(), "adapt --robot arm --quiet --map " + map.string()}) {
+    const CliRun r = run_cli(args);
+    EXPECT_EQ(r.exit_code, 1) << args;
+    EXPECT_THAT(r.err, AllOf(HasSubstr((map / "map.toml").string()), HasSubstr("cells_per_dim")))
+        << args;
+  }
+  std::ofstream(dir / "dt.toml") << "[evaluation]\ndt_s = 0.007\n";
+  const CliRun dt = run_cli("map --config " + (dir / "dt.toml").string()
+                            + " --evals 10 --quiet --out " + (dir / "d").string());
+  EXPECT_EQ(dt.exit_code, 2);
+  EXPECT_THAT(dt.err, AllOf(HasSubstr("dt.toml"), HasSubstr("dt_s = 0.007")));
+}
+
 }  // namespace

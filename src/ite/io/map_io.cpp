@@ -396,9 +396,10 @@ MapFile read_map(const std::filesystem::path& path) {
     } else {
       throw IoError(fmt::format("{}: cells.kind = '{}', expected 'grid' or 'cvt'", where, kind));
     }
-  } catch (const Error&) {
-    throw;
+  } catch (const IoError&) {
+    throw;  // names the file already
   } catch (const std::exception& e) {
+    // the grid's own checks (ConfigError, std::invalid_argument) do not know the file
     throw IoError(fmt::format("{}: invalid [cells]: {}", where, e.what()));
   }
   // archive
