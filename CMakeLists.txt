@@ -15,6 +15,7 @@ option(ITE_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(ITE_WERROR "Treat warnings as errors" OFF)
 set(ITE_EXCLUDE "" CACHE STRING "Optional modules (qd-extra, gp) to leave out while they are developed")
 option(ITE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ITE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; with ASan and UBSan)" OFF)
 set(ITE_WITH_PYTHON AUTO CACHE STRING
     "Build the Python module ite (docs/python.md): AUTO (when pybind11 and Python 3 are found), ON or OFF")
 
@@ -50,6 +51,12 @@ if(ITE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+if(ITE_FUZZ)
+  # coverage for libFuzzer everywhere; only the fuzz targets link its main()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # the git revision, recorded in outputs
 execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
@@ -68,6 +75,9 @@ add_subdirectory(apps/ite)
 if(ITE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(ITE_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 if(NOT ITE_WITH_PYTHON STREQUAL "AUTO" AND NOT ITE_WITH_PYTHON)
   message(STATUS "ite: Python module off (ITE_WITH_PYTHON=${ITE_WITH_PYTHON})")

@@ -10,6 +10,7 @@ packages=(
   zlib1g-dev libopenmpi-dev openmpi-bin
   libmujoco-dev libqhull-dev libgl-dev libopengl-dev libosmesa6-dev ffmpeg python3 python3-matplotlib python3-numpy
   pybind11-dev python3-dev python3-pytest python3-pandas
+  clang libclang-rt-14-dev
 )
 
 missing=()

@@ -13,8 +13,9 @@ namespace ite::io {
 /// @returns the text
 [[nodiscard]] std::string to_ite2015_text(const MapFile& map);
 
-/// Reads a 2015 text archive into a map on `cells`: every non-blank, non-'#' line must hold
-/// descriptor_dim + 1 + genome_dim numbers. Evaluation indices are the line numbers (the 2015
+/// Reads a 2015 text archive into a map on `cells`: every line that is not blank once its
+/// comment ('#' to the end of the line) is removed must hold descriptor_dim + 1 + genome_dim
+/// numbers (`ite::parse_real`'s grammar), the descriptor values inside the cells' box. Evaluation indices are the line numbers (the 2015
 /// files do not record them).
 /// @throws ite::IoError if the file cannot be read; ite::ConfigError naming path:line and the
 ///         value when a line is malformed, a value is out of range or two lines fall in one cell
