@@ -1,5 +1,6 @@
 // Google Benchmark for the quality-diversity core (no physics): the overhead MAP-Elites adds to
 // each evaluation, and the descriptor -> cell lookups. Run e.g. build/release/bench/qd_bench.
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -220,6 +221,65 @@ void BM_CvtBuild(benchmark::State& state) {
 }
 
 BENCHMARK(BM_CvtBuild)->Args({10000, 2})->Args({10000, 6})->Iterations(1)->Unit(benchmark::kSecond);
+
+// ---- the task of hucebot/fast_map-elites (issue 16's speed anchor) -----------------------------
+// a 10-joint planar arm of unit total length, joints in [-pi/2, pi/2] from genes in [0, 1];
+// descriptor = the end effector in [0, 1]^2, fitness = -variance of the joint angles; a 64 x 64
+// grid, batches of 128, Iso+LineDD variation, plain elitist insertion. One iteration = 1 M
+// evaluations from an empty archive (random initialisation, then offspring), in one thread.
+
+constexpr std::size_t kArmJoints = 10;
+
+std::vector<Evaluation> arm_evaluate(const Batch& batch) {
+  std::vector<Evaluation> out(batch.size());
+  for (std::size_t i = 0; i < batch.size(); ++i) {
+    const std::vector<double>& g = batch.genomes[i];
+    double angle = 0.0;
+    double x = 0.0;
+    double y = 0.0;
+    double mean = 0.0;
+    for (std::size_t k = 0; k < kArmJoints; ++k) {
+      const double q = (g[k] - 0.5) * 3.141592653589793;
+      mean += q;
+      angle += q;
+      x += std::cos(angle) / static_cast<double>(kArmJoints);
+      y += std::sin(angle) / static_cast<double>(kArmJoints);
+    }
+    mean /= static_cast<double>(kArmJoints);
+    double variance = 0.0;
+    for (std::size_t k = 0; k < kArmJoints; ++k) {
+      const double q = (g[k] - 0.5) * 3.141592653589793 - mean;
+      variance += q * q;
+    }
+    out[i].fitness = -variance / static_cast<double>(kArmJoints);
+    out[i].descriptor = {0.5 * (x + 1.0), 0.5 * (y + 1.0)};
+    out[i].valid = true;
+  }
+  return out;
+}
+
+void BM_ArmTaskOneMillionEvaluations(benchmark::State& state) {
+  double coverage = 0.0;
+  for (auto _ : state) {
+    MapElites me(MapElitesConfig{.num_random_init = 1000,
+                                 .batch_size = 128,
+                                 .archive = {.insertion_rule = ite::qd::InsertionRule::kElitist,
+                                             .qd_score_offset = -3.0},
+                                 .seed = 1},
+                 Grid(ite::qd::GridConfig{.cells_per_dim = {64, 64},
+                                          .lower = {0.0, 0.0},
+                                          .upper = {1.0, 1.0},
+                                          .binning = ite::qd::BinningMode::kUniform}),
+                 std::make_unique<ite::qd::IsoLineEmitter>(
+                     ite::qd::IsoLineEmitterConfig{.genome_dim = kArmJoints}));
+    me.run(arm_evaluate, 1'000'000);
+    coverage = me.archive().coverage();
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * 1'000'000);
+  state.counters["coverage"] = coverage;
+}
+
+BENCHMARK(BM_ArmTaskOneMillionEvaluations)->Iterations(3)->Unit(benchmark::kSecond);
 
 }  // namespace
 
