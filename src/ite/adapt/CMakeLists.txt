@@ -9,7 +9,8 @@ add_library(ite_adapt
   policy_gradient.cpp
   posterior.cpp
   random_search.cpp
-  repertoire.cpp)
+  repertoire.cpp
+  robot_protocol.cpp)
 add_library(ite::adapt ALIAS ite_adapt)
 target_link_libraries(ite_adapt PUBLIC ite::core ite::qd ite::gp
-                      PRIVATE ite_warnings nlohmann_json::nlohmann_json)
+                      PRIVATE ite_warnings nlohmann_json::nlohmann_json fmt::fmt)
