@@ -62,8 +62,8 @@ TEST(RobotProtocolTest, EveryRefusalNamesTheTrialTheFieldAndTheExpectation) {
   EXPECT_THAT(refusal(R"({"trial": 3, "performance": null})"),
               HasSubstr("expected a finite number in 'performance'"));
   EXPECT_THAT(refusal(R"({"trial": 3, "performance": "fast"})"), HasSubstr("got \"fast\""));
-  EXPECT_THAT(refusal(R"({"trial": 3, "performance": 1e999})"),
-              HasSubstr("expected a finite number"));
+  // a number beyond double's range is not JSON to the parser (nlohmann: out of range)
+  EXPECT_THAT(refusal(R"({"trial": 3, "performance": 1e999})"), HasSubstr("not JSON"));
 }
 
 TEST(RobotProtocolTest, LongLinesAndValuesAreCutInMessages) {
