@@ -249,50 +249,41 @@ class Loader {
   }
 
   void get_reals(const char* section, const char* key, std::vector<double>& out) const {
-    const toml::node_view<const toml::node> n = lookup(section, key);
-    if (!n) {
-      return;
-    }
-    const toml::array* a = n.as_array();
-    const int line = static_cast<int>(n.node()->source().begin.line);
-    if (a == nullptr) {
-      throw ConfigError(fmt::format("{}:{}: {}.{} must be an array of numbers", path_, line,
-                                    section, key));
-    }
-    out.clear();
-    for (const toml::node& e : *a) {
-      const auto v = e.value<double>();
-      if (!v) {
-        throw ConfigError(fmt::format("{}:{}: {}.{} must be an array of numbers", path_, line,
-                                      section, key));
-      }
-      out.push_back(*v);
-    }
+    get_array(section, key, out, "numbers");
   }
 
   void get_strings(const char* section, const char* key, std::vector<std::string>& out) const {
+    get_array(section, key, out, "strings");
+  }
+
+ private:
+  /// an array whose every element is a T (`what` names them in the message)
+  template <typename T>
+  void get_array(const char* section, const char* key, std::vector<T>& out,
+                 const char* what) const {
     const toml::node_view<const toml::node> n = lookup(section, key);
     if (!n) {
       return;
     }
     const toml::array* a = n.as_array();
     const int line = static_cast<int>(n.node()->source().begin.line);
+    const auto fail = [&] {
+      return ConfigError(fmt::format("{}:{}: {}.{} must be an array of {}", path_, line, section,
+                                     key, what));
+    };
     if (a == nullptr) {
-      throw ConfigError(fmt::format("{}:{}: {}.{} must be an array of strings", path_, line,
-                                    section, key));
+      throw fail();
     }
     out.clear();
     for (const toml::node& e : *a) {
-      const auto v = e.value<std::string>();
+      const auto v = e.value<T>();
       if (!v) {
-        throw ConfigError(fmt::format("{}:{}: {}.{} must be an array of strings", path_, line,
-                                      section, key));
+        throw fail();
       }
       out.push_back(*v);
     }
   }
 
- private:
   [[nodiscard]] toml::node_view<const toml::node> lookup(const char* section,
                                                          const char* key) const {
     if (section_ != nullptr && section == section_name_) {
