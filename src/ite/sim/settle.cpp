@@ -2,8 +2,7 @@
 
 namespace ite::sim {
 
-SettleResult settle(Plant& plant, const SettleConfig& config,
-                    const std::function<bool(const Plant&)>& stop_when) {
+SettleResult settle(Plant& plant, const SettleConfig& config) {
   SettleResult result;
   int still = 0;
   for (int s = 0; s < config.max_steps; ++s) {
@@ -11,10 +10,6 @@ SettleResult settle(Plant& plant, const SettleConfig& config,
     result.step = plant.step(config.dt_s);
     ++result.num_steps;
     if (!result.step.ok) {
-      return result;
-    }
-    if (stop_when && stop_when(plant)) {
-      result.stopped = true;
       return result;
     }
     const Eigen::Vector3d moved = plant.base_position() - before;

@@ -1,7 +1,5 @@
 #pragma once
 
-#include <functional>
-
 #include "ite/sim/plant.hpp"
 
 namespace ite::sim {
@@ -19,12 +17,10 @@ struct SettleResult {
   StepResult step;       ///< the failed step, if any
   int num_steps{0};      ///< steps taken
   bool at_rest{false};   ///< the criterion was met within max_steps
-  bool stopped{false};   ///< `stop_when` returned true after a step
 };
 
-/// Steps the plant with its current targets until it rests (see `SettleConfig`).
-/// @param stop_when if given, checked after every step; settling ends when it returns true
-[[nodiscard]] SettleResult settle(Plant& plant, const SettleConfig& config,
-                                  const std::function<bool(const Plant&)>& stop_when = {});
+/// Steps the plant with its current targets until it rests (see `SettleConfig`). Nothing else
+/// is checked (the 2015 final settle checks no contact).
+[[nodiscard]] SettleResult settle(Plant& plant, const SettleConfig& config);
 
 }  // namespace ite::sim
