@@ -1,0 +1,86 @@
+#pragma once
+
+// The one adaptation loop (step 2 of IT&E): propose → trial on the robot → observation model →
+// observe → trace, until the adapter's stop rule or the budget. Every method on every robot goes
+// through it: simulated damage (the trial is a robot's evaluator), the experiments, and sessions
+// with a physical robot (the trial asks the robot's driver).
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "ite/adapt/adapter.hpp"
+#include "ite/adapt/repertoire.hpp"
+#include "ite/core/rng.hpp"
+#include "ite/qd/evaluator.hpp"
+#include "ite/run/robot.hpp"
+
+namespace ite::run {
+
+/// The adaptation methods: M-BOA on the map (IT&E) and the paper's baselines (Extended Data
+/// Fig. 2).
+enum class Method { kIte, kRandom, kBoNoPrior, kBoParams, kPolicyGradient };
+
+/// @returns "ite", "random", "bo-noprior", "bo-params" or "policy-gradient"
+[[nodiscard]] std::string method_name(Method method);
+
+/// @param where names the source in the message (e.g. "--method")
+/// @throws ite::ConfigError "WHERE 'TEXT': expected ite, random, ..." for an unknown name
+[[nodiscard]] Method parse_method(const std::string& text, const std::string& where = "--method");
+
+/// The adapter of `method` with a budget of `max_trials`, the robot's settings (`settings`, from
+/// `Robot::adaptation_settings()`), its randomness seeded from `seed`.
+/// @param repertoire the map's entries (ite, random, bo-noprior); bo-params and policy-gradient
+///        search the controller space [0, 1]^genome_dim instead
+[[nodiscard]] std::unique_ptr<adapt::Adapter> make_adapter(Method method,
+                                                           const adapt::Repertoire& repertoire,
+                                                           int max_trials, std::uint64_t seed,
+                                                           const AdaptationSettings& settings);
+
+/// One trial on the robot: the controller's measured performance (`fitness`; meaningful when
+/// `valid`) and its measured behaviour (`descriptor`). An invalid trial is observed as 0.
+using TrialFn = std::function<qd::Evaluation(std::span<const double> genome)>;
+
+/// The observation model: what the adapter is told, given what was measured.
+using NoiseFn = std::function<double(double measured)>;
+
+/// One trial as the loop ran it.
+struct TrialRecord {
+  adapt::Trial trial;             ///< proposal, observed value, best so far, stop test
+  double measured{0.0};           ///< before the observation model (0 for an invalid trial)
+  bool valid{true};
+  std::vector<double> behaviour;  ///< the measured descriptor (empty if the trial gave none)
+};
+
+struct AdaptationOptions {
+  /// stop at this many trials in all (0: the adapter's own budget)
+  int max_trials{0};
+  /// false: run the whole budget even when the adapter's stop rule is met (the experiments'
+  /// fixed-budget curves)
+  bool use_stop_rule{true};
+  NoiseFn noise;  ///< empty: observe what was measured
+  /// called after every trial (a trace file, a progress line, a session log)
+  std::function<void(const TrialRecord&, const adapt::Adapter&)> on_trial;
+  /// checked before each proposal; the loop returns when set
+  const std::atomic<bool>* stop{nullptr};
+};
+
+struct AdaptationRun {
+  std::vector<TrialRecord> trials;  ///< the trials this call ran, in order
+  adapt::StopReason stop_reason{adapt::StopReason::kRunning};
+  bool interrupted{false};          ///< `options.stop` ended it
+};
+
+/// Runs `adapter` on `trial` until its stop rule (when `use_stop_rule`), its budget, or
+/// `max_trials`. A restored adapter (a resumed session) continues where it was.
+/// @throws what `trial` throws, after the trials before it were passed to `on_trial`
+AdaptationRun run_adaptation(adapt::Adapter& adapter, const TrialFn& trial,
+                             const AdaptationOptions& options = {});
+
+/// The trial of a robot's evaluator (one evaluator, used on the caller's thread).
+[[nodiscard]] TrialFn robot_trial(const Robot& robot);
+
+}  // namespace ite::run

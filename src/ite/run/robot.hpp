@@ -1,0 +1,128 @@
+#pragma once
+
+// The robot seam of the run layer: one robot kind in one condition (damage, slope, physics,
+// trial variant). A robot says what a map of it is and gives one evaluator per thread; the map
+// run (run/map_run.hpp), the adaptation loop (run/adaptation.hpp) and the experiments drive it
+// without knowing which robot it is. Robots implement it in their own folders
+// (src/ite/robots/NAME/robot.hpp); `ite::robots::make_robot` (src/ite/robots/registry.hpp) is
+// the one place that turns a name into a robot.
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ite/adapt/bo_params.hpp"
+#include "ite/adapt/mboa.hpp"
+#include "ite/adapt/policy_gradient.hpp"
+#include "ite/adapt/repertoire.hpp"
+#include "ite/io/map_io.hpp"
+#include "ite/qd/archive.hpp"
+#include "ite/qd/emitter.hpp"
+#include "ite/qd/evaluator.hpp"
+#include "ite/qd/map_elites.hpp"
+
+namespace ite::run {
+
+/// Which robot, in which condition: what `robots::make_robot` builds. Every field has the
+/// robot's own default when left empty; a field that does not apply to the robot is an error
+/// (ite::ConfigError naming it), never ignored.
+struct RobotSpec {
+  /// "hexapod", "arm" or "mjcf:FILE.xml"
+  std::string name{"hexapod"};
+  /// the map configuration (TOML) overlaying the robot's defaults: the hexapod's and the arm's
+  /// map config (configs/map_hexapod.toml), the MJCF robot config (default FILE.toml beside
+  /// FILE.xml); a run directory's `config.toml` when resuming. Empty: the defaults.
+  std::filesystem::path config;
+  /// damages in the robot's grammar (hexapod: missing:L, shortened:L[:F], unpowered:L,
+  /// repaired:L; arm: stuck:J[:DEG], offset:J:DEG; MJCF: missing:BODY, unpowered:ACTUATOR);
+  /// when given, they replace the config's
+  std::vector<std::string> damages;
+  std::optional<double> slope_deg;  ///< ground slope in degrees, replaces the config's
+  std::string physics;              ///< "ode" | "mujoco"; empty: the config's (robot default)
+  /// "map": the map-creation trial (the 2015 map simulator); "adaptation": the trial the
+  /// damaged robot runs when adapting (hexapod: the adaptation simulator; arm: reaching
+  /// `target`). Empty: the robot's default for what it is used for (map for map runs).
+  std::string variant;
+  std::string descriptor;                ///< the behaviour descriptor; empty: the config's
+  std::optional<std::uint64_t> seed;     ///< the map run's seed; replaces the config's
+  std::vector<double> target;            ///< arm, adaptation variant: the point to reach (m)
+};
+
+/// What a map run of a robot is: everything `MapRun` needs besides the evaluations.
+struct MapSettings {
+  std::size_t genome_dim{0};
+  std::size_t descriptor_dim{0};
+  /// the cells of a new run; `threads` may be used to build them (a CVT); a resumed run takes
+  /// the checkpoint's
+  std::function<qd::CellSpace(int threads)> make_cells;
+  /// a new emitter with the configured settings (its state comes from the checkpoint on resume)
+  std::function<std::unique_ptr<qd::Emitter>()> make_emitter;
+  qd::MapElitesConfig map_elites{};  ///< seed included
+  std::uint64_t evaluations{0};      ///< the configured budget; 0: it must be given to the run
+  int checkpoint_every{10};          ///< generations between checkpoints
+  io::MapInfo info;                  ///< the map header (the counters are filled in by the run)
+  std::string config_toml;           ///< the resolved configuration, DIR/config.toml
+  std::string fitness_unit{"m"};     ///< of the progress line
+  int fitness_decimals{2};
+};
+
+/// How a robot is adapted: the adapters' settings for it (the paper's for the hexapod; the
+/// arm's kernel and stop rule, ITE_SPEC.md "Robotic arm"). `max_trials` is set by the caller.
+struct AdaptationSettings {
+  adapt::MboaConfig mboa{};
+  adapt::BoParamsConfig bo_params{};
+  adapt::PolicyGradientConfig policy_gradient{};
+  /// the policy-gradient baseline's start (the hexapod's reference gait, as in the paper)
+  std::vector<double> start;
+  /// the observation model of simulated adaptation when the user does not choose one:
+  /// "paper" (the 2015 experiments' N(0.95, 0.1²) factor, the hexapod) or "none"
+  std::string default_noise{"none"};
+  std::string performance_unit{"m"};
+};
+
+/// One robot kind in one condition. Immutable once built and safe to share between threads:
+/// the shared model (MuJoCo's mjModel, the hexapod's RobotModel) is built once, and
+/// `make_evaluator()` gives each thread its own mutable simulation.
+class Robot {
+ public:
+  Robot() = default;
+  Robot(const Robot&) = delete;
+  Robot& operator=(const Robot&) = delete;
+  Robot(Robot&&) = delete;
+  Robot& operator=(Robot&&) = delete;
+  virtual ~Robot() = default;
+
+  /// "hexapod", "arm", "mjcf:FILE.xml": the `robot` of its maps' headers
+  [[nodiscard]] virtual std::string name() const = 0;
+  /// the condition in words: "intact", "missing leg 3, slope 10 deg"
+  [[nodiscard]] virtual std::string condition() const = 0;
+  /// what runs, for progress lines: "hexapod on ODE 0.16.2 (intact)"
+  [[nodiscard]] virtual std::string description() const = 0;
+
+  [[nodiscard]] virtual std::size_t genome_dim() const = 0;
+  [[nodiscard]] virtual std::size_t descriptor_dim() const = 0;
+
+  /// A new evaluator (one per thread) of this robot's trial (its `variant`): fitness (the
+  /// map's fitness, or the adaptation's performance), descriptor, valid.
+  [[nodiscard]] virtual std::unique_ptr<qd::Evaluator> make_evaluator() const = 0;
+
+  /// What a map of this robot is (map variant).
+  /// @throws ite::ConfigError when the robot was built for adaptation only
+  [[nodiscard]] virtual MapSettings map_settings() const = 0;
+
+  /// @throws ite::ConfigError naming `path` when `map` is not a map of this robot (another
+  ///         robot, other genome or descriptor sizes, no entries)
+  virtual void check_map(const io::MapFile& map, const std::string& path) const = 0;
+
+  /// The adapters' search space on `map`: its entries with their prior mean (the map's fitness
+  /// for the hexapod; −‖descriptor − target‖ for the arm).
+  [[nodiscard]] virtual adapt::Repertoire repertoire(const io::MapFile& map) const = 0;
+
+  [[nodiscard]] virtual AdaptationSettings adaptation_settings() const = 0;
+};
+
+}  // namespace ite::run
