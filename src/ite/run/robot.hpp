@@ -49,6 +49,11 @@ struct RobotSpec {
   std::string variant;
   std::string descriptor;                ///< the behaviour descriptor; empty: the config's
   std::optional<std::uint64_t> seed;     ///< the map run's seed; replaces the config's
+  /// the map run's budget (total evaluations, `--evals`); replaces the config's, and is what
+  /// MapSettings::evaluations and the resolved config.toml say
+  std::optional<std::uint64_t> evaluations;
+  /// generations between checkpoints (`--checkpoint-every`); replaces the config's
+  std::optional<int> checkpoint_every;
   std::vector<double> target;            ///< arm, adaptation variant: the point to reach (m)
 };
 
@@ -76,7 +81,8 @@ struct AdaptationSettings {
   adapt::MboaConfig mboa{};
   adapt::BoParamsConfig bo_params{};
   adapt::PolicyGradientConfig policy_gradient{};
-  /// the policy-gradient baseline's start (the hexapod's reference gait, as in the paper)
+  /// the policy-gradient baseline's start (the hexapod's reference gait, as in the paper);
+  /// empty for a robot without a reference controller (an MJCF robot): the map's best entry
   std::vector<double> start;
   /// the observation model of simulated adaptation when the user does not choose one:
   /// "paper" (the 2015 experiments' N(0.95, 0.1²) factor, the hexapod) or "none"
