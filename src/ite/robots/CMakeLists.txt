@@ -9,9 +9,8 @@ add_library(ite::hexapod ALIAS ite_hexapod)
 target_link_libraries(ite_hexapod PUBLIC ite::core ite::qd ite::sim PRIVATE ite_warnings fmt::fmt)
 if(ITE_WITH_MUJOCO)
   # users' own legged robots from MJCF (docs/mujoco.md, "Your own robot")
-  find_package(tomlplusplus REQUIRED)
   add_library(ite_mjcf_robot mjcf/robot_config.cpp mjcf/evaluator.cpp)
   add_library(ite::mjcf_robot ALIAS ite_mjcf_robot)
-  target_link_libraries(ite_mjcf_robot PUBLIC ite::core ite::qd ite::sim ite::hexapod
-                        PRIVATE ite_warnings fmt::fmt tomlplusplus::tomlplusplus)
+  target_link_libraries(ite_mjcf_robot PUBLIC ite::core ite::qd ite::io ite::sim ite::hexapod
+                        PRIVATE ite_warnings fmt::fmt)
 endif()

@@ -102,7 +102,38 @@ TEST(MjcfRobotConfigTest, BadNamesAndCountsNameTheCulprit) {
   expect_config_error("control_dt_s = 0.01", "control_dt_s = 0.0123",
                       "control_dt_s = 0.0123, expected a multiple of the MJCF timestep");
   expect_config_error("forward_axis = [1, 0, 0]", "forward_axis = [1, 0]",
-                      "forward_axis: expected 3 numbers, got 2");
+                      "forward_axis = [ 1, 0 ], expected an array of 3 numbers (got 2)");
+  expect_config_error("base_body = \"torso\"", "base_body = 3",
+                      ".toml:5: base_body = 3, expected a string");
+}
+
+TEST(MjcfRobotConfigTest, WrittenConfigLoadsBackTheSame) {
+  sim::mujoco::MjcfRobotConfig c = quadruped_config();
+  c.model_path = std::filesystem::absolute(c.model_path);
+  c.signals[1].ctrl_lower = -0.25;  // an explicit range, written and read back
+  c.signals[1].ctrl_upper = 0.5;
+  c.duration_s = 0.1 + 0.2;
+  const auto path = std::filesystem::temp_directory_path()
+                    / ("ite_mjcf_robot_test_round_" + std::to_string(getpid()) + ".toml");
+  std::ofstream(path) << robot_config_to_toml(c);
+  const sim::mujoco::MjcfRobotConfig back = load_robot_config(path);
+  std::filesystem::remove(path);
+  EXPECT_EQ(back.model_path, c.model_path);
+  EXPECT_EQ(back.base_body, c.base_body);
+  EXPECT_EQ(back.forward_axis, c.forward_axis);
+  EXPECT_EQ(back.feet, c.feet);
+  EXPECT_EQ(back.ground_geom, c.ground_geom);
+  EXPECT_EQ(back.duration_s, c.duration_s);
+  EXPECT_EQ(back.control_dt_s, c.control_dt_s);
+  EXPECT_EQ(back.settle_s, c.settle_s);
+  ASSERT_EQ(back.signals.size(), c.signals.size());
+  for (std::size_t k = 0; k < c.signals.size(); ++k) {
+    EXPECT_EQ(back.signals[k].name, c.signals[k].name);
+    EXPECT_EQ(back.signals[k].actuators, c.signals[k].actuators);
+    EXPECT_EQ(back.signals[k].signs, c.signals[k].signs);
+    EXPECT_EQ(back.signals[k].ctrl_lower, c.signals[k].ctrl_lower);
+    EXPECT_EQ(back.signals[k].ctrl_upper, c.signals[k].ctrl_upper);
+  }
 }
 
 TEST(MjcfRobotConfigTest, RobotFlagNeedsTheMjcfPrefix) {

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
 #include <string_view>
 
 #include "ite/sim/mujoco/mjcf_robot.hpp"
@@ -25,12 +26,18 @@ namespace ite::robots::mjcf {
 ///     signs = [1, -1]                  # optional; mirrored signals
 ///     ctrl_range = [-0.5, 0.5]         # optional; default the actuators' ctrlrange
 ///
-/// Unknown keys, wrong types and missing required keys are errors. Names are checked against
-/// the MJCF by `sim::mujoco::MjcfRobot`.
+/// Unknown keys, wrong types and missing required keys are errors (io::TomlReader: file, line,
+/// key, value and the expectation). Names are checked against the MJCF by
+/// `sim::mujoco::MjcfRobot`.
 /// @param model_override if not empty, the MJCF to use instead of `model`
 /// @throws ite::ConfigError naming the file, the key and the expectation; ite::IoError if the
 ///         file cannot be read
 [[nodiscard]] sim::mujoco::MjcfRobotConfig load_robot_config(
     const std::filesystem::path& path, const std::filesystem::path& model_override = {});
+
+/// The config as a robot config file (every key; `model` is `config.model_path` as it is, so
+/// write an absolute path where the file may move): `load_robot_config` of it gives `config`
+/// back (but `source` and the damage and slope, which come from flags).
+[[nodiscard]] std::string robot_config_to_toml(const sim::mujoco::MjcfRobotConfig& config);
 
 }  // namespace ite::robots::mjcf
