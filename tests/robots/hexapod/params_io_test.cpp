@@ -54,8 +54,9 @@ TEST(ParamsIoTest, BadValuesNameTheSourceAndTheValue) {
 }
 
 TEST(ParamsIoTest, FileSkipsBlankLinesAndCommentsAndKeepsLineNumbers) {
+  // '#' starts a comment anywhere on a line, as in the arm's and the MJCF robots' files
   const auto path = write_temp("ok.txt", "# header\n\n" + numbers(36, 0.5) + "\n   # indented\n"
-                                             + numbers(36, 1.0) + "\n");
+                                             + numbers(36, 1.0) + " # the second\n");
   const auto lines = read_params_file(path);
   ASSERT_EQ(lines.size(), 2u);
   EXPECT_EQ(lines[0].line, 3);
