@@ -28,4 +28,5 @@ if(ITE_WITH_ODE)
   add_subdirectory(sim)
   add_subdirectory(robots)
   add_subdirectory(apps)
+  add_subdirectory(golden)  # outputs kept from before issue 15's move, checked after it
 endif()
