@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "ite/core/error.hpp"
+
 namespace ite {
 namespace {
 
@@ -62,6 +64,29 @@ TEST(NumberTest, LongAndBinaryTextIsCutForMessages) {
   EXPECT_LT(quoted.size(), 100u);
   EXPECT_NE(quoted.find("(1048576 bytes)"), std::string::npos);
   EXPECT_EQ(quote_for_message(std::string("a\0b\n", 4)), "a\\x00b\\x0a");
+}
+
+TEST(NumberTest, MessagesWriteTheShortestTextThatReadsBack) {
+  EXPECT_EQ(format_number(0.4), "0.4");
+  EXPECT_EQ(format_number(-0.1), "-0.1");
+  EXPECT_EQ(format_number(-3.0), "-3");
+  EXPECT_EQ(format_number(1e-12), "1e-12");
+  EXPECT_EQ(format_number(0.1 + 0.2), "0.30000000000000004");
+  EXPECT_EQ(format_number(std::numeric_limits<double>::quiet_NaN()), "nan");
+  EXPECT_EQ(format_number(-std::numeric_limits<double>::infinity()), "-inf");
+  for (const double v : {0.1 + 0.2, 1.0 / 3.0, 6.02214076e23, -4.9e-324, 2.2250738585072014e-308}) {
+    EXPECT_EQ(parse_real(format_number(v)), v) << format_number(v);
+  }
+}
+
+TEST(NumberTest, RequireNamesTheConfigTheFieldTheValueAndTheExpectation) {
+  EXPECT_NO_THROW(require(true, "world config", "slope_rad", 9.0, "a value in [-pi/4, pi/4]"));
+  try {
+    require(false, "world config", "slope_rad", 0.9, "a value in [-pi/4, pi/4]");
+    FAIL() << "no ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "world config: slope_rad = 0.9, expected a value in [-pi/4, pi/4]");
+  }
 }
 
 }  // namespace

@@ -313,7 +313,7 @@ TEST(ArchiveTest, RestoreRejectsAnEliteThatDoesNotFitTheCells) {
 TEST(ArchiveConfigTest, InvalidConfigurationsNameTheFieldValueAndExpectation) {
   EXPECT_THAT([] { Archive a(line_grid(), ArchiveConfig{.epsilon = -0.1}); },
               ThrowsMessage<ConfigError>(HasSubstr(
-                  "archive.epsilon = -0.10000000000000001, expected a finite value >= 0")));
+                  "archive.epsilon = -0.1, expected a finite value >= 0")));
   EXPECT_THAT([] { ArchiveConfig{.qd_score_offset = kNaN}.validate(); },
               ThrowsMessage<ConfigError>(HasSubstr("archive.qd_score_offset = nan")));
   EXPECT_NO_THROW(ArchiveConfig{}.validate());

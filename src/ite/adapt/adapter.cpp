@@ -5,9 +5,9 @@
 #include <string>
 #include <utility>
 
-#include "ite/adapt/format.hpp"
 #include "ite/adapt/trial_log.hpp"
 #include "ite/core/check.hpp"
+#include "ite/core/number.hpp"
 
 namespace ite::adapt {
 

@@ -7,10 +7,10 @@
 #include <utility>
 
 #include "ite/adapt/acquisition.hpp"
-#include "ite/adapt/format.hpp"
 #include "ite/adapt/trial_log.hpp"
 #include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
+#include "ite/core/number.hpp"
 
 namespace ite::adapt {
 namespace {
@@ -34,10 +34,10 @@ void BoParamsConfig::validate() const {
   check_int("genome_dim", genome_dim, 1);
   check_int("max_trials", max_trials, 1);
   if (!std::isfinite(ucb_kappa) || ucb_kappa < 0.0) {
-    config_error("ucb_kappa", detail::format_number(ucb_kappa), "a finite value >= 0");
+    config_error("ucb_kappa", format_number(ucb_kappa), "a finite value >= 0");
   }
   if (!std::isfinite(noise_variance) || noise_variance <= 0.0) {
-    config_error("noise_variance", detail::format_number(noise_variance), "a finite value > 0");
+    config_error("noise_variance", format_number(noise_variance), "a finite value > 0");
   }
   try {
     gp::validate(kernel);
@@ -45,16 +45,15 @@ void BoParamsConfig::validate() const {
     throw ConfigError(std::string("adapt::BoParamsConfig: kernel: ") + error.what());
   }
   if (!std::isfinite(prior_mean)) {
-    config_error("prior_mean", detail::format_number(prior_mean), "a finite value");
+    config_error("prior_mean", format_number(prior_mean), "a finite value");
   }
   check_int("num_random_candidates", num_random_candidates, 1);
   check_int("num_local_candidates", num_local_candidates, 0);
   if (!std::isfinite(local_stddev) || local_stddev <= 0.0) {
-    config_error("local_stddev", detail::format_number(local_stddev), "a finite value > 0");
+    config_error("local_stddev", format_number(local_stddev), "a finite value > 0");
   }
   if (!(refine_initial_step > 0.0 && refine_initial_step <= 1.0)) {
-    config_error("refine_initial_step", detail::format_number(refine_initial_step),
-                 "a value in (0, 1]");
+    config_error("refine_initial_step", format_number(refine_initial_step), "a value in (0, 1]");
   }
   check_int("refine_num_steps", refine_num_steps, 0);
   check_int("refine_max_sweeps", refine_max_sweeps, 1);
@@ -73,9 +72,8 @@ BoParams::BoParams(const BoParamsConfig& config, Rng rng, std::optional<std::vec
                   + std::to_string(config_.genome_dim) + " (genome_dim)");
     for (std::size_t j = 0; j < start_->size(); ++j) {
       const double value = (*start_)[j];
-      ITE_CHECK(value >= 0.0 && value <= 1.0, "BoParams: start[" + std::to_string(j)
-                                                  + "] = " + detail::format_number(value)
-                                                  + ", expected in [0, 1]");
+      ITE_CHECK(value >= 0.0 && value <= 1.0, "BoParams: start[" + std::to_string(j) + "] = "
+                                                  + format_number(value) + ", expected in [0, 1]");
     }
   }
   gp_.reserve(detail::reserved_trials(config_.max_trials));

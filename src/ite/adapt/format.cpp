@@ -6,14 +6,6 @@
 
 namespace ite::adapt::detail {
 
-std::string format_number(double value) {
-  // 32 characters hold the longest shortest-round-trip double ("-2.2250738585072014e-308")
-  std::array<char, 32> buffer{};
-  const std::to_chars_result result =
-      std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
-  return {buffer.data(), result.ptr};
-}
-
 std::string format_hex64(std::uint64_t value) {
   constexpr std::size_t kDigits = 16;
   std::array<char, kDigits> buffer{};

@@ -7,12 +7,6 @@
 
 namespace ite::adapt::detail {
 
-/// Formats a double for error messages (internal to ite::adapt): the shortest text that reads
-/// back as the same value ("0.4", "1e-12", "-3", "nan", "inf").
-/// @param value any double, including non-finite values
-/// @returns the text
-[[nodiscard]] std::string format_number(double value);
-
 /// @param value any 64-bit word
 /// @returns exactly 16 lower-case hex digits, zero-padded
 [[nodiscard]] std::string format_hex64(std::uint64_t value);

@@ -11,13 +11,14 @@
 #include "ite/adapt/trial_log.hpp"
 #include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
+#include "ite/core/number.hpp"
 
 namespace ite::adapt {
 namespace {
 
 [[noreturn]] void config_error(const std::string& field, double value, const char* expectation) {
-  throw ConfigError("adapt::MboaConfig: " + field + " = " + detail::format_number(value)
-                    + ", expected " + expectation);
+  throw ConfigError("adapt::MboaConfig: " + field + " = " + format_number(value) + ", expected "
+                    + expectation);
 }
 
 }  // namespace
@@ -88,7 +89,7 @@ Mboa Mboa::restore(const Repertoire& repertoire, const MboaState& state) {
                         + std::to_string(repertoire.cell_index(observation.entry_index)));
     }
     if (!std::isfinite(observation.value)) {
-      throw ConfigError(field + ".value = " + detail::format_number(observation.value)
+      throw ConfigError(field + ".value = " + format_number(observation.value)
                         + ", expected finite");
     }
     static_cast<void>(mboa.propose_entry(observation.entry_index));

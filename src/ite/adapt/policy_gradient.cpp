@@ -7,10 +7,10 @@
 #include <string>
 #include <utility>
 
-#include "ite/adapt/format.hpp"
 #include "ite/adapt/trial_log.hpp"
 #include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
+#include "ite/core/number.hpp"
 
 namespace ite::adapt {
 
@@ -20,11 +20,11 @@ void PolicyGradientConfig::validate() const {
     throw ConfigError(prefix + "max_trials = " + std::to_string(max_trials) + ", expected >= 1");
   }
   if (!(epsilon > 0.0 && epsilon <= 1.0)) {
-    throw ConfigError(prefix + "epsilon = " + detail::format_number(epsilon)
+    throw ConfigError(prefix + "epsilon = " + format_number(epsilon)
                       + ", expected a value in (0, 1]");
   }
   if (!std::isfinite(step_size) || step_size <= 0.0) {
-    throw ConfigError(prefix + "step_size = " + detail::format_number(step_size)
+    throw ConfigError(prefix + "step_size = " + format_number(step_size)
                       + ", expected a finite value > 0");
   }
   if (num_policies_per_iteration < 2) {
@@ -41,7 +41,7 @@ PolicyGradient::PolicyGradient(const PolicyGradientConfig& config,
   for (std::size_t j = 0; j < policy_.size(); ++j) {
     ITE_CHECK(policy_[j] >= 0.0 && policy_[j] <= 1.0,
               "PolicyGradient: start_policy[" + std::to_string(j)
-                  + "] = " + detail::format_number(policy_[j]) + ", expected in [0, 1]");
+                  + "] = " + format_number(policy_[j]) + ", expected in [0, 1]");
   }
   result_.trace.reserve(static_cast<std::size_t>(detail::reserved_trials(config_.max_trials)));
 }

@@ -6,9 +6,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "ite/adapt/format.hpp"
 #include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
+#include "ite/core/number.hpp"
 #include "ite/gp/kernel.hpp"
 
 namespace ite::adapt {
@@ -57,7 +57,7 @@ void CandidatePosterior::add_observation(std::int64_t candidate_index, double va
       "CandidatePosterior::add_observation: candidate_index = " + std::to_string(candidate_index)
           + ", expected in [0, " + std::to_string(num_candidates()) + ")");
   ITE_CHECK(std::isfinite(value),
-            "CandidatePosterior::add_observation: value = " + detail::format_number(value)
+            "CandidatePosterior::add_observation: value = " + format_number(value)
                 + " at candidate " + std::to_string(candidate_index) + ", expected finite");
   const int n = num_observations();
 
@@ -75,11 +75,10 @@ void CandidatePosterior::add_observation(std::int64_t candidate_index, double va
   try {
     cholesky_.add_row(cross_, prior_variance_ + config_.noise_variance);
   } catch (const NumericalError& error) {
-    throw NumericalError("CandidatePosterior::add_observation: observation " + std::to_string(n)
-                         + " at candidate " + std::to_string(candidate_index)
-                         + " makes K + noise_variance I (noise_variance = "
-                         + detail::format_number(config_.noise_variance)
-                         + ") not positive definite: " + error.what());
+    throw NumericalError(
+        "CandidatePosterior::add_observation: observation " + std::to_string(n) + " at candidate "
+        + std::to_string(candidate_index) + " makes K + noise_variance I (noise_variance = "
+        + format_number(config_.noise_variance) + ") not positive definite: " + error.what());
   }
   step_.resize(n);
   for (int j = 0; j < n; ++j) {

@@ -6,8 +6,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "ite/adapt/format.hpp"
 #include "ite/core/check.hpp"
+#include "ite/core/number.hpp"
 
 namespace ite::adapt {
 namespace {
@@ -53,7 +53,7 @@ Repertoire::Repertoire(Eigen::MatrixXd descriptors,
   for (Eigen::Index i = 0; i < n; ++i) {
     ITE_CHECK(
         descriptors_.row(i).allFinite() && std::isfinite(priors_(i)) && genomes_.row(i).allFinite(),
-        "Repertoire: entry " + std::to_string(i) + " (prior " + detail::format_number(priors_(i))
+        "Repertoire: entry " + std::to_string(i) + " (prior " + format_number(priors_(i))
             + ") has a non-finite descriptor, prior or genome value, expected finite values");
     ITE_CHECK(cell_indices_[static_cast<std::size_t>(i)] >= 0,
               "Repertoire: entry " + std::to_string(i) + " has cell_index "
@@ -130,8 +130,8 @@ Repertoire Repertoire::from_archive(const qd::Archive& archive) {
 }
 
 Repertoire Repertoire::with_constant_prior(double prior) const {
-  ITE_CHECK(std::isfinite(prior), "Repertoire::with_constant_prior: prior = "
-                                      + detail::format_number(prior) + ", expected finite");
+  ITE_CHECK(std::isfinite(prior), "Repertoire::with_constant_prior: prior = " + format_number(prior)
+                                      + ", expected finite");
   return {descriptors_, Eigen::VectorXd::Constant(priors_.size(), prior), genomes_, cell_indices_};
 }
 

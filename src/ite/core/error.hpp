@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace ite {
 
@@ -35,5 +36,14 @@ class NumericalError : public Error {
  public:
   using Error::Error;
 };
+
+/// The check of a config's `validate()`: throws `ConfigError` "CONTEXT: FIELD = VALUE, expected
+/// EXPECTED" (VALUE as `format_number` writes it) unless `ok`.
+/// @param context names the config, e.g. "world config"
+void require(bool ok,
+             std::string_view context,
+             std::string_view field,
+             double value,
+             std::string_view expected);
 
 }  // namespace ite

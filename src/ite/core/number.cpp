@@ -95,6 +95,14 @@ std::string_view strip_comment(std::string_view line) {
   return hash == std::string_view::npos ? line : line.substr(0, hash);
 }
 
+std::string format_number(double value) {
+  // 32 characters hold the longest shortest-round-trip double ("-2.2250738585072014e-308")
+  std::array<char, 32> buffer{};
+  const std::to_chars_result result =
+      std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
+  return {buffer.data(), result.ptr};
+}
+
 std::string quote_for_message(std::string_view text, std::size_t max_chars) {
   std::string out;
   const std::size_t shown = text.size() > max_chars ? max_chars : text.size();

@@ -25,6 +25,10 @@ namespace ite {
 /// line, wherever it is (every line-based text input of ite).
 [[nodiscard]] std::string_view strip_comment(std::string_view line);
 
+/// The number text of every message of ite: the shortest text that reads back as the same double
+/// ("0.4", "1e-12", "-3", "-0.1", "nan", "inf").
+[[nodiscard]] std::string format_number(double value);
+
 /// `text` for an error message: at most `max_chars` characters (then "... (N bytes)"), with
 /// control characters (a NUL byte, a newline) shown as \xNN.
 [[nodiscard]] std::string quote_for_message(std::string_view text, std::size_t max_chars = 60);

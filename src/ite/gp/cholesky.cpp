@@ -9,7 +9,7 @@
 
 #include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
-#include "ite/gp/format.hpp"
+#include "ite/core/number.hpp"
 #include "ite/gp/simd.hpp"
 
 namespace ite::gp {
@@ -44,13 +44,12 @@ void IncrementalCholesky::add_row(const Eigen::Ref<const Eigen::VectorXd>& cross
                                    + " off-diagonal entries, expected " + std::to_string(n));
   if (!std::isfinite(diagonal)) {
     throw NumericalError("IncrementalCholesky::add_row: row " + std::to_string(n)
-                         + ": diagonal entry = " + detail::format_number(diagonal)
-                         + ", expected finite");
+                         + ": diagonal entry = " + format_number(diagonal) + ", expected finite");
   }
   for (Eigen::Index j = 0; j < cross.size(); ++j) {
     if (!std::isfinite(cross(j))) {
       throw NumericalError("IncrementalCholesky::add_row: row " + std::to_string(n) + ": entry "
-                           + std::to_string(j) + " = " + detail::format_number(cross(j))
+                           + std::to_string(j) + " = " + format_number(cross(j))
                            + ", expected finite");
     }
   }
@@ -74,12 +73,11 @@ void IncrementalCholesky::add_row(const Eigen::Ref<const Eigen::VectorXd>& cross
   const double min_pivot_squared = kMinRelativePivotSquared * diagonal;
   if (!std::isfinite(pivot_squared) || pivot_squared <= min_pivot_squared) {
     packed_.resize(offset);
-    throw NumericalError("IncrementalCholesky::add_row: row " + std::to_string(n)
-                         + ": pivot^2 = " + detail::format_number(pivot_squared) + " (diagonal "
-                         + detail::format_number(diagonal) + " minus squared norm "
-                         + detail::format_number(squared_norm) + "), expected > "
-                         + detail::format_number(min_pivot_squared) + " ("
-                         + detail::format_number(kMinRelativePivotSquared)
+    throw NumericalError("IncrementalCholesky::add_row: row " + std::to_string(n) + ": pivot^2 = "
+                         + format_number(pivot_squared) + " (diagonal " + format_number(diagonal)
+                         + " minus squared norm " + format_number(squared_norm) + "), expected > "
+                         + format_number(min_pivot_squared) + " ("
+                         + format_number(kMinRelativePivotSquared)
                          + " x diagonal): the matrix is not positive definite");
   }
   row[n] = std::sqrt(pivot_squared);

@@ -7,7 +7,7 @@
 
 #include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
-#include "ite/gp/format.hpp"
+#include "ite/core/number.hpp"
 
 namespace ite::gp {
 namespace {
@@ -25,7 +25,7 @@ std::string format_point(const Eigen::Ref<const Eigen::VectorXd>& x) {
     if (i > 0) {
       text += ", ";
     }
-    text += detail::format_number(x(i));
+    text += format_number(x(i));
   }
   text += ')';
   return text;
@@ -36,8 +36,8 @@ std::string format_point(const Eigen::Ref<const Eigen::VectorXd>& x) {
 void GaussianProcessConfig::validate() const {
   gp::validate(kernel);
   if (!std::isfinite(noise_variance) || noise_variance < 0.0) {
-    throw ConfigError("gp::GaussianProcessConfig: noise_variance = "
-                      + detail::format_number(noise_variance) + ", expected a finite value >= 0");
+    throw ConfigError("gp::GaussianProcessConfig: noise_variance = " + format_number(noise_variance)
+                      + ", expected a finite value >= 0");
   }
 }
 
@@ -69,8 +69,8 @@ void GaussianProcess::add_sample(const Eigen::Ref<const Eigen::VectorXd>& x,
   ITE_CHECK(x.allFinite(),
             "GaussianProcess::add_sample: point " + format_point(x) + " is not finite");
   ITE_CHECK(std::isfinite(y) && std::isfinite(prior_at_x),
-            "GaussianProcess::add_sample: y = " + detail::format_number(y)
-                + ", prior = " + detail::format_number(prior_at_x) + ", expected finite values");
+            "GaussianProcess::add_sample: y = " + format_number(y)
+                + ", prior = " + format_number(prior_at_x) + ", expected finite values");
   const int n = num_samples();
 
   // grow the storage first (geometrically) so that a failure below leaves the GP as it was
@@ -89,11 +89,10 @@ void GaussianProcess::add_sample(const Eigen::Ref<const Eigen::VectorXd>& x,
   try {
     cholesky_.add_row(cross_, prior_variance_ + config_.noise_variance);
   } catch (const NumericalError& error) {
-    throw NumericalError("GaussianProcess::add_sample: observation " + std::to_string(n) + " at "
-                         + format_point(x) + " makes K + noise_variance I (noise_variance = "
-                         + detail::format_number(config_.noise_variance)
-                         + ") not positive definite (a duplicate point without noise?): "
-                         + error.what());
+    throw NumericalError(
+        "GaussianProcess::add_sample: observation " + std::to_string(n) + " at " + format_point(x)
+        + " makes K + noise_variance I (noise_variance = " + format_number(config_.noise_variance)
+        + ") not positive definite (a duplicate point without noise?): " + error.what());
   }
 
   points_.row(n) = x.transpose();
@@ -109,7 +108,7 @@ Prediction GaussianProcess::predict(const Eigen::Ref<const Eigen::VectorXd>& x,
                                         + std::to_string(input_dim_));
   ITE_CHECK(x.allFinite() && std::isfinite(prior_at_x),
             "GaussianProcess::predict: point " + format_point(x)
-                + ", prior = " + detail::format_number(prior_at_x) + ", expected finite values");
+                + ", prior = " + format_number(prior_at_x) + ", expected finite values");
   const int n = num_samples();
   if (n == 0) {
     return Prediction{.mean = prior_at_x, .variance = prior_variance_};
@@ -139,7 +138,7 @@ void GaussianProcess::predict_all(const Eigen::Ref<const Eigen::MatrixXd>& point
     }
     throw std::invalid_argument("GaussianProcess::predict_all: row " + std::to_string(row)
                                 + ": point " + format_point(points.row(row).transpose())
-                                + ", prior = " + detail::format_number(priors(row))
+                                + ", prior = " + format_number(priors(row))
                                 + ", expected finite values");
   }
   const Eigen::Index num_points = points.rows();

@@ -11,7 +11,7 @@
 
 #include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
-#include "ite/gp/format.hpp"
+#include "ite/core/number.hpp"
 #include "ite/gp/simd.hpp"
 
 namespace ite::gp {
@@ -37,7 +37,7 @@ constexpr double kSqrt5 = 2.23606797749978969641;
 void validate_positive(std::string_view kernel_name, std::string_view field, double value) {
   if (!std::isfinite(value) || value <= 0.0) {
     throw ConfigError(std::string(kernel_name) + ": " + std::string(field) + " = "
-                      + detail::format_number(value) + ", expected a finite value > 0");
+                      + format_number(value) + ", expected a finite value > 0");
   }
 }
 

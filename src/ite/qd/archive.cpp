@@ -10,18 +10,19 @@
 
 #include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
+#include "ite/core/number.hpp"
 #include "ite/qd/format.hpp"
 
 namespace ite::qd {
 
-using detail::to_text;
 
 void ArchiveConfig::validate() const {
   if (!std::isfinite(epsilon) || epsilon < 0.0) {
-    throw ConfigError("archive.epsilon = " + to_text(epsilon) + ", expected a finite value >= 0");
+    throw ConfigError("archive.epsilon = " + format_number(epsilon)
+                      + ", expected a finite value >= 0");
   }
   if (!std::isfinite(qd_score_offset)) {
-    throw ConfigError("archive.qd_score_offset = " + to_text(qd_score_offset)
+    throw ConfigError("archive.qd_score_offset = " + format_number(qd_score_offset)
                       + ", expected a finite value");
   }
   if (insertion_rule != InsertionRule::kPaper && insertion_rule != InsertionRule::kElitist) {
@@ -131,9 +132,9 @@ void Archive::restore(const Elite& elite) {
   ITE_CHECK(elite.cell_index >= 0 && elite.cell_index < num_cells_,
             "Archive::restore: cell index " + std::to_string(elite.cell_index)
                 + " out of range, expected [0, " + std::to_string(num_cells_) + ")");
-  ITE_CHECK(std::isfinite(elite.fitness), "Archive::restore: fitness " + to_text(elite.fitness)
-                                              + " of cell " + std::to_string(elite.cell_index)
-                                              + ", expected a finite value");
+  ITE_CHECK(std::isfinite(elite.fitness),
+            "Archive::restore: fitness " + format_number(elite.fitness) + " of cell "
+                + std::to_string(elite.cell_index) + ", expected a finite value");
   const std::optional<std::int64_t> cell = index_of(elite.descriptor);
   ITE_CHECK(cell.has_value() && *cell == elite.cell_index,
             "Archive::restore: the descriptor of the elite of cell "

@@ -8,6 +8,7 @@
 
 #include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
+#include "ite/core/number.hpp"
 #include "ite/qd/format.hpp"
 #include "ite/qd/state_text.hpp"
 
@@ -32,12 +33,12 @@ void CmaEsConfig::validate() const {
     throw ConfigError("cma_es.lambda = 1, expected 0 (the default 4 + floor(3 ln n)) or >= 2");
   }
   if (!std::isfinite(sigma0) || sigma0 <= 0.0) {
-    throw ConfigError("cma_es.sigma0 = " + detail::to_text(sigma0)
+    throw ConfigError("cma_es.sigma0 = " + format_number(sigma0)
                       + ", expected a finite step size > 0");
   }
   const auto non_negative = [](const char* name, double v) {
     if (!std::isfinite(v) || v < 0.0) {
-      throw ConfigError(std::string("cma_es.") + name + " = " + detail::to_text(v)
+      throw ConfigError(std::string("cma_es.") + name + " = " + format_number(v)
                         + ", expected a finite value >= 0 (0: off)");
     }
   };
@@ -166,8 +167,7 @@ void CmaEs::tell(const std::vector<Eigen::VectorXd>& parents, std::span<const do
                   + " finite values");
   }
   for (double v : values) {
-    ITE_CHECK(std::isfinite(v), "CmaEs::tell: the value " + detail::to_text(v)
-                                    + " is not finite");
+    ITE_CHECK(std::isfinite(v), "CmaEs::tell: the value " + format_number(v) + " is not finite");
   }
   const Weights p = weights(k);
   const auto n = static_cast<double>(config_.dim);

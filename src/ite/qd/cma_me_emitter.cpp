@@ -6,6 +6,7 @@
 
 #include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
+#include "ite/core/number.hpp"
 #include "ite/qd/format.hpp"
 #include "ite/qd/state_text.hpp"
 
@@ -16,7 +17,7 @@ void CmaMeEmitterConfig::validate() const {
     throw ConfigError("cma_me.genome_dim = 0, expected >= 1");
   }
   if (!std::isfinite(sigma0) || sigma0 <= 0.0) {
-    throw ConfigError("cma_me.sigma0 = " + detail::to_text(sigma0)
+    throw ConfigError("cma_me.sigma0 = " + format_number(sigma0)
                       + ", expected a finite step size > 0");
   }
   if (lambda == 1) {

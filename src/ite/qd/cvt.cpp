@@ -11,13 +11,13 @@
 
 #include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
+#include "ite/core/number.hpp"
 #include "ite/core/parallel.hpp"
 #include "ite/core/rng.hpp"
 #include "ite/qd/format.hpp"
 
 namespace ite::qd {
 
-using detail::to_text;
 
 namespace {
 
@@ -147,7 +147,7 @@ Cvt::Cvt(std::vector<double> centroids, std::vector<double> lower, std::vector<d
                 + std::to_string(upper_.size()) + "; expected the same, non-zero number");
   for (std::size_t k = 0; k < lower_.size(); ++k) {
     ITE_CHECK(std::isfinite(lower_[k]) && std::isfinite(upper_[k]) && lower_[k] < upper_[k],
-              "Cvt: bounds [" + to_text(lower_[k]) + ", " + to_text(upper_[k])
+              "Cvt: bounds [" + format_number(lower_[k]) + ", " + format_number(upper_[k])
                   + "] along dimension " + std::to_string(k)
                   + ", expected finite bounds with lower < upper");
   }

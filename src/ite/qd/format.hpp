@@ -1,18 +1,10 @@
 #pragma once
 
-#include <algorithm>
-#include <array>
-#include <cstdio>
 #include <string>
 
-namespace ite::qd::detail {
+#include "ite/core/number.hpp"
 
-/// @returns `value` with 17 significant digits (enough to identify any double), for messages
-[[nodiscard]] inline std::string to_text(double value) {
-  std::array<char, 32> buffer{};
-  const int written = std::snprintf(buffer.data(), buffer.size(), "%.17g", value);
-  return {buffer.data(), static_cast<std::size_t>(std::clamp(written, 0, 31))};
-}
+namespace ite::qd::detail {
 
 /// @returns "[k]", for naming an element of a config vector in messages
 [[nodiscard]] inline std::string subscript(std::size_t k) {
@@ -30,8 +22,8 @@ namespace ite::qd::detail {
                                                 double lower,
                                                 double upper) {
   const std::string at = subscript(k);
-  return section + ".lower" + at + " = " + to_text(lower) + ", " + section + ".upper" + at + " = "
-         + to_text(upper) + ": expected finite bounds with lower < upper";
+  return section + ".lower" + at + " = " + format_number(lower) + ", " + section + ".upper" + at
+         + " = " + format_number(upper) + ": expected finite bounds with lower < upper";
 }
 
 }  // namespace ite::qd::detail

@@ -12,7 +12,6 @@
 
 namespace ite::qd {
 
-using detail::to_text;
 
 void GridConfig::validate() const {
   const std::size_t dims = cells_per_dim.size();

@@ -6,6 +6,7 @@
 
 #include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
+#include "ite/core/number.hpp"
 #include "ite/qd/format.hpp"
 
 namespace ite::qd {
@@ -15,11 +16,11 @@ void IsoLineEmitterConfig::validate() const {
     throw ConfigError("iso_line_emitter.genome_dim = 0, expected >= 1");
   }
   if (!std::isfinite(iso_stddev) || iso_stddev < 0.0) {
-    throw ConfigError("iso_line_emitter.iso_stddev = " + detail::to_text(iso_stddev)
+    throw ConfigError("iso_line_emitter.iso_stddev = " + format_number(iso_stddev)
                       + ", expected a finite value >= 0");
   }
   if (!std::isfinite(line_stddev) || line_stddev < 0.0) {
-    throw ConfigError("iso_line_emitter.line_stddev = " + detail::to_text(line_stddev)
+    throw ConfigError("iso_line_emitter.line_stddev = " + format_number(line_stddev)
                       + ", expected a finite value >= 0");
   }
 }

@@ -7,6 +7,7 @@
 
 #include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
+#include "ite/core/number.hpp"
 #include "ite/qd/format.hpp"
 #include "ite/qd/state_text.hpp"
 
@@ -60,7 +61,7 @@ void MultiEmitterConfig::validate(std::size_t num_children) const {
     for (std::size_t k = 0; k < shares.size(); ++k) {
       if (!std::isfinite(shares[k]) || shares[k] < 0.0) {
         throw ConfigError("multi_emitter.shares" + detail::subscript(k) + " = "
-                          + detail::to_text(shares[k]) + ", expected a finite weight >= 0");
+                          + format_number(shares[k]) + ", expected a finite weight >= 0");
       }
       total += shares[k];
     }
@@ -75,7 +76,7 @@ void MultiEmitterConfig::validate(std::size_t num_children) const {
                         + std::to_string(num_children) + ")");
     }
     if (!std::isfinite(exploration) || exploration < 0.0) {
-      throw ConfigError("multi_emitter.exploration = " + detail::to_text(exploration)
+      throw ConfigError("multi_emitter.exploration = " + format_number(exploration)
                         + ", expected a finite value >= 0");
     }
   }

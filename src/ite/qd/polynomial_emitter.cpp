@@ -6,6 +6,7 @@
 
 #include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
+#include "ite/core/number.hpp"
 #include "ite/qd/format.hpp"
 
 namespace ite::qd {
@@ -15,11 +16,11 @@ void PolynomialEmitterConfig::validate() const {
     throw ConfigError("polynomial_emitter.genome_dim = 0, expected >= 1");
   }
   if (!std::isfinite(eta) || eta < 0.0) {
-    throw ConfigError("polynomial_emitter.eta = " + detail::to_text(eta)
+    throw ConfigError("polynomial_emitter.eta = " + format_number(eta)
                       + ", expected a finite value >= 0");
   }
   if (!(mutation_rate >= 0.0 && mutation_rate <= 1.0)) {
-    throw ConfigError("polynomial_emitter.mutation_rate = " + detail::to_text(mutation_rate)
+    throw ConfigError("polynomial_emitter.mutation_rate = " + format_number(mutation_rate)
                       + ", expected a probability in [0, 1]");
   }
 }
@@ -44,7 +45,7 @@ std::vector<double> PolynomialMutationEmitter::mutate(std::span<const double> pa
   std::vector<double> child(parent.begin(), parent.end());
   for (double& gene : child) {
     ITE_CHECK(gene >= 0.0 && gene <= 1.0, "PolynomialMutationEmitter::mutate: gene "
-                                              + detail::to_text(gene) + ", expected [0, 1]");
+                                              + format_number(gene) + ", expected [0, 1]");
     if (!rng.bernoulli(config_.mutation_rate)) {
       continue;
     }

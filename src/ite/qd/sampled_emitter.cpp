@@ -5,6 +5,7 @@
 
 #include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
+#include "ite/core/number.hpp"
 #include "ite/qd/format.hpp"
 
 namespace ite::qd {
@@ -18,7 +19,7 @@ void SampledEmitterConfig::validate() const {
                       + ", expected >= 2");
   }
   if (!(mutation_rate >= 0.0 && mutation_rate <= 1.0)) {
-    throw ConfigError("sampled_emitter.mutation_rate = " + detail::to_text(mutation_rate)
+    throw ConfigError("sampled_emitter.mutation_rate = " + format_number(mutation_rate)
                       + ", expected a probability in [0, 1]");
   }
 }

@@ -4,6 +4,7 @@
 
 #include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
+#include "ite/core/number.hpp"
 #include "ite/qd/format.hpp"
 #include "ite/qd/state_text.hpp"
 
@@ -14,8 +15,8 @@ void SelectorConfig::validate() const {
     throw ConfigError("selector.tournament_size = 0, expected >= 1");
   }
   if (!std::isfinite(reward) || !std::isfinite(penalty)) {
-    throw ConfigError("selector.reward = " + detail::to_text(reward) + ", selector.penalty = "
-                      + detail::to_text(penalty) + ": expected finite values");
+    throw ConfigError("selector.reward = " + format_number(reward) + ", selector.penalty = "
+                      + format_number(penalty) + ": expected finite values");
   }
 }
 

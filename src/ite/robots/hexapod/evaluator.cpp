@@ -13,6 +13,8 @@ namespace ite::robots::hexapod {
 
 namespace {
 
+constexpr std::string_view kConfig = "evaluation config";  // names the config in messages
+
 /// rounds to a multiple of step; for steps like 0.01 the result is the double nearest to the
 /// decimal (0.83, not 0.8300000000000001)
 double round_to(double value, double step) {
@@ -26,54 +28,49 @@ double round_to(double value, double step) {
   return std::round(value / step) * step;
 }
 
-void require(bool ok, std::string_view field, double value, std::string_view expected) {
-  if (!ok) {
-    throw ConfigError(
-        fmt::format("evaluation config: {} = {}, expected {}", field, value, expected));
-  }
-}
-
 void validate_settle(const sim::SettleConfig& s, std::string_view name) {
-  require(std::isfinite(s.dt_s) && s.dt_s > 0.0 && s.dt_s <= 0.1, fmt::format("{}.dt_s", name),
-          s.dt_s, "a value in (0, 0.1]");
-  require(std::isfinite(s.threshold_m) && s.threshold_m > 0.0,
+  require(std::isfinite(s.dt_s) && s.dt_s > 0.0 && s.dt_s <= 0.1, kConfig,
+          fmt::format("{}.dt_s", name), s.dt_s, "a value in (0, 0.1]");
+  require(std::isfinite(s.threshold_m) && s.threshold_m > 0.0, kConfig,
           fmt::format("{}.threshold_m", name), s.threshold_m, "> 0");
-  require(s.num_still_steps >= 0, fmt::format("{}.num_still_steps", name), s.num_still_steps,
-          ">= 0");
-  require(s.max_steps >= 0 && s.max_steps <= 1000000, fmt::format("{}.max_steps", name),
+  require(s.num_still_steps >= 0, kConfig, fmt::format("{}.num_still_steps", name),
+          s.num_still_steps, ">= 0");
+  require(s.max_steps >= 0 && s.max_steps <= 1000000, kConfig, fmt::format("{}.max_steps", name),
           s.max_steps, "an integer in [0, 1e6]");
 }
 
 }  // namespace
 
 void EvalConfig::validate() const {
-  require(std::isfinite(duration_s) && duration_s > 0.0 && duration_s <= 600.0, "duration_s",
-          duration_s, "a value in (0, 600]");
-  require(std::isfinite(dt_s) && dt_s > 0.0 && dt_s <= 0.1, "dt_s", dt_s, "a value in (0, 0.1]");
-  require(contact_sample_period_steps >= 1, "contact_sample_period_steps",
+  require(std::isfinite(duration_s) && duration_s > 0.0 && duration_s <= 600.0, kConfig,
+          "duration_s", duration_s, "a value in (0, 600]");
+  require(std::isfinite(dt_s) && dt_s > 0.0 && dt_s <= 0.1, kConfig, "dt_s", dt_s,
+          "a value in (0, 0.1]");
+  require(contact_sample_period_steps >= 1, kConfig, "contact_sample_period_steps",
           contact_sample_period_steps, "an integer >= 1");
-  require(std::isfinite(max_body_height_m) && max_body_height_m > 0.0, "max_body_height_m",
+  require(std::isfinite(max_body_height_m) && max_body_height_m > 0.0, kConfig, "max_body_height_m",
           max_body_height_m, "> 0");
-  require(std::isfinite(max_settle_motion_m) && max_settle_motion_m > 0.0, "max_settle_motion_m",
-          max_settle_motion_m, "> 0");
+  require(std::isfinite(max_settle_motion_m) && max_settle_motion_m > 0.0, kConfig,
+          "max_settle_motion_m", max_settle_motion_m, "> 0");
   validate_settle(initial_settle, "initial_settle");
   validate_settle(final_settle, "final_settle");
-  require(std::isfinite(final_settle_gravity_scale) && final_settle_gravity_scale >= 0.0,
+  require(std::isfinite(final_settle_gravity_scale) && final_settle_gravity_scale >= 0.0, kConfig,
           "final_settle_gravity_scale", final_settle_gravity_scale, ">= 0");
-  require(std::isfinite(max_abs_distance_m) && max_abs_distance_m > 0.0, "max_abs_distance_m",
-          max_abs_distance_m, "> 0");
-  require(std::isfinite(fitness_rounding_m) && fitness_rounding_m >= 0.0, "fitness_rounding_m",
-          fitness_rounding_m, ">= 0");
-  require(std::isfinite(duty_rounding) && duty_rounding >= 0.0, "duty_rounding", duty_rounding,
-          ">= 0");
+  require(std::isfinite(max_abs_distance_m) && max_abs_distance_m > 0.0, kConfig,
+          "max_abs_distance_m", max_abs_distance_m, "> 0");
+  require(std::isfinite(fitness_rounding_m) && fitness_rounding_m >= 0.0, kConfig,
+          "fitness_rounding_m", fitness_rounding_m, ">= 0");
+  require(std::isfinite(duty_rounding) && duty_rounding >= 0.0, kConfig, "duty_rounding",
+          duty_rounding, ">= 0");
 }
 
 EvalConfig EvalConfig::with_time_step(double new_dt_s) const {
-  require(std::isfinite(new_dt_s) && new_dt_s > 0.0 && new_dt_s <= 0.1, "dt_s", new_dt_s,
+  require(std::isfinite(new_dt_s) && new_dt_s > 0.0 && new_dt_s <= 0.1, kConfig, "dt_s", new_dt_s,
           "a value in (0, 0.1]");
   const double sample_period_s = dt_s * contact_sample_period_steps;
   const double steps_per_sample = sample_period_s / new_dt_s;
-  require(std::abs(steps_per_sample - std::round(steps_per_sample)) < 1e-9, "dt_s", new_dt_s,
+  require(std::abs(steps_per_sample - std::round(steps_per_sample)) < 1e-9, kConfig, "dt_s",
+          new_dt_s,
           fmt::format("a step that divides the contact sampling period ({} s)", sample_period_s));
   EvalConfig c = *this;
   const double ratio = new_dt_s / dt_s;

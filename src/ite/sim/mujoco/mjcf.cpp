@@ -13,11 +13,7 @@ namespace ite::sim::mujoco {
 
 namespace {
 
-void require(bool ok, const std::string& field, double value, const std::string& expected) {
-  if (!ok) {
-    throw ConfigError(fmt::format("mujoco config: {} = {}, expected {}", field, value, expected));
-  }
-}
+constexpr std::string_view kConfig = "mujoco config";  // names the config in messages
 
 /// shortest round-trip text of a double (the XML is what is simulated, to the last bit)
 std::string num(double v) {
@@ -149,15 +145,15 @@ class Writer {
 }  // namespace
 
 void MujocoConfig::validate() const {
-  require(std::isfinite(timestep_s) && timestep_s > 0.0 && timestep_s <= 0.015, "timestep_s",
-          timestep_s, "a value in (0, 0.015]");
-  require(solver_iterations >= 1 && solver_iterations <= 1000, "solver_iterations",
+  require(std::isfinite(timestep_s) && timestep_s > 0.0 && timestep_s <= 0.015, kConfig,
+          "timestep_s", timestep_s, "a value in (0, 0.015]");
+  require(solver_iterations >= 1 && solver_iterations <= 1000, kConfig, "solver_iterations",
           solver_iterations, "an integer in [1, 1000]");
-  require(std::isfinite(solver_tolerance) && solver_tolerance >= 0.0, "solver_tolerance",
+  require(std::isfinite(solver_tolerance) && solver_tolerance >= 0.0, kConfig, "solver_tolerance",
           solver_tolerance, ">= 0");
-  require(std::isfinite(servo_kv_nm_s) && servo_kv_nm_s > 0.0 && servo_kv_nm_s <= 1000.0,
+  require(std::isfinite(servo_kv_nm_s) && servo_kv_nm_s > 0.0 && servo_kv_nm_s <= 1000.0, kConfig,
           "servo_kv_nm_s", servo_kv_nm_s, "a value in (0, 1000]");
-  require(std::isfinite(servo_armature_kg_m2) && servo_armature_kg_m2 >= 0.0,
+  require(std::isfinite(servo_armature_kg_m2) && servo_armature_kg_m2 >= 0.0, kConfig,
           "servo_armature_kg_m2", servo_armature_kg_m2, ">= 0");
 }
 
