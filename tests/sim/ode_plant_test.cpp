@@ -147,6 +147,18 @@ TEST(OdePlantTest, InvalidWorldConfigIsAConfigError) {
               testing::ThrowsMessage<ConfigError>(testing::HasSubstr("max_contacts_per_pair")));
 }
 
+// the servo law of both backends: omega = clip(16 (target - angle), +-6.28), 0 below 1e-5 rad/s
+TEST(ServoLawTest, VelocityCommandIsProportionalClippedAndHasADeadBand) {
+  const ServoConfig servo;  // gain 16 /s, 6.28 rad/s, dead band 1e-5 rad/s
+  EXPECT_DOUBLE_EQ(servo.velocity_command(0.25, 0.125), 2.0);
+  EXPECT_DOUBLE_EQ(servo.velocity_command(-0.25, 0.0), -4.0);
+  EXPECT_EQ(servo.velocity_command(1.0, 0.0), 6.28);
+  EXPECT_EQ(servo.velocity_command(-1.0, 0.0), -6.28);
+  EXPECT_EQ(servo.velocity_command(0.5e-6, 0.0), 0.0);  // 8e-6 rad/s: in the dead band
+  EXPECT_DOUBLE_EQ(servo.velocity_command(1e-6, 0.0), 1.6e-5);
+  EXPECT_EQ(servo.velocity_command(0.0, std::nan("")), 0.0);
+}
+
 TEST(OdePlantTest, InvalidModelIsRejectedBeforeOdeSeesIt) {
   RobotModel model = hexapod();
   model.bodies[3].mass_kg = -1.0;

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <span>
 #include <string>
 
@@ -20,6 +22,17 @@ struct ServoConfig {
   /// velocity, as the 2015 servo did. Those rows are redundant with the hinge (about 1e-8 m over
   /// a trial) and nearly double a step's cost; off by default (docs/calibration.md)
   bool all_euler_axes{false};
+
+  /// The position loop of every backend's servo (ODE sets it as the motor's velocity, MuJoCo
+  /// tracks it with a velocity loop): omega = clip(gain (target - angle), +-max velocity), and 0
+  /// in the dead band or when the angle is NaN.
+  /// @param target_rad the controller's target; @param angle_rad the servo's reading
+  /// @returns omega in rad/s
+  [[nodiscard]] double velocity_command(double target_rad, double angle_rad) const {
+    const double omega =
+        std::clamp(gain_per_s * (target_rad - angle_rad), -max_velocity_rad_s, max_velocity_rad_s);
+    return std::isnan(omega) || std::abs(omega) < dead_band_rad_s ? 0.0 : omega;
+  }
 };
 
 /// The world a robot lives in. Defaults are the 2015 simulator's (ITE_SPEC.md).

@@ -322,7 +322,8 @@ class MujocoPlant final : public Plant {
 
   /// The position loop runs once per `step()` on the angle read at the start of the previous
   /// step, as the 2015 simulator's servo read ODE's angle from the previous step:
-  /// omega = clip(gain (target - angle), +-max velocity), held over the MuJoCo steps.
+  /// omega = clip(gain (target - angle), +-max velocity) (`ServoConfig::velocity_command`, the
+  /// ODE plant's law), held over the MuJoCo steps.
   void update_servo_velocities() {
     const ServoConfig& servo = world_.servo;
     for (std::size_t j = 0; j < qpos_adr_.size(); ++j) {
@@ -332,13 +333,8 @@ class MujocoPlant final : public Plant {
         continue;
       }
       const Joint& joint = model_.joints[j];
-      double omega =
-          servo.gain_per_s * (targets_[static_cast<std::size_t>(joint.channel)] - angles_[j]);
-      omega = std::clamp(omega, -servo.max_velocity_rad_s, servo.max_velocity_rad_s);
-      if (std::isnan(omega) || std::abs(omega) < servo.dead_band_rad_s) {
-        omega = 0.0;
-      }
-      omega_[j] = omega;
+      omega_[j] =
+          servo.velocity_command(targets_[static_cast<std::size_t>(joint.channel)], angles_[j]);
     }
   }
 

@@ -294,11 +294,8 @@ class OdePlant final : public Plant {
       if (!joint.powered) {
         continue;
       }
-      double omega = servo.gain_per_s * (targets_[static_cast<std::size_t>(joint.channel)] - angle);
-      omega = std::clamp(omega, -servo.max_velocity_rad_s, servo.max_velocity_rad_s);
-      if (std::isnan(omega) || std::abs(omega) < servo.dead_band_rad_s) {
-        omega = 0.0;
-      }
+      const double omega =
+          servo.velocity_command(targets_[static_cast<std::size_t>(joint.channel)], angle);
       dJointSetAMotorParam(motors_[j], dParamVel, omega);
     }
   }
