@@ -12,6 +12,7 @@
 #include "ite/core/rng.hpp"
 #include "ite/qd/archive.hpp"
 #include "ite/qd/iso_line_emitter.hpp"
+#include "ite/qd/mutation_emitter.hpp"
 #include "ite/qd/polynomial_emitter.hpp"
 #include "ite/qd/sampled_emitter.hpp"
 
@@ -430,6 +431,49 @@ TEST(EmitterAskTest, EachAskIsSampleEliteFollowedByTheVariation) {
     ASSERT_EQ(from_iso_line[i], iso_line_emitter.vary(x_i.genome, x_j.genome, b));
   }
   EXPECT_TRUE(a == b);
+}
+
+/// a variation of three parents, through the MutationEmitter base: the mean of its parents plus
+/// one uniform draw times 0
+class MeanOfThreeEmitter final : public MutationEmitter {
+ public:
+  MeanOfThreeEmitter() : MutationEmitter(3, SelectorConfig{}, 3, "MeanOfThreeEmitter") {}
+
+ private:
+  [[nodiscard]] std::vector<double> vary_parents(std::span<const std::span<const double>> parents,
+                                                 Rng& rng) const override {
+    std::vector<double> child(3, 0.0);
+    for (const std::span<const double> parent : parents) {
+      for (std::size_t k = 0; k < 3; ++k) {
+        child[k] += parent[k] / 3.0;
+      }
+    }
+    (void)rng.uniform01();  // the variation's own draws come after the parents'
+    return child;
+  }
+};
+
+TEST(MutationEmitterTest, AskDrawsTheParentsInOrderThenTheVariation) {
+  const Archive archive = archive_of_five();
+  MeanOfThreeEmitter emitter;
+  EXPECT_EQ(emitter.genome_dim(), 3U);
+  Rng a(21);
+  Rng b(21);
+  const auto offspring = emitter.ask(archive, a, 50);
+  ASSERT_EQ(offspring.size(), 50U);
+  for (const std::vector<double>& child : offspring) {
+    const Elite& p0 = archive.sample_elite(b);
+    const Elite& p1 = archive.sample_elite(b);
+    const Elite& p2 = archive.sample_elite(b);
+    (void)b.uniform01();
+    for (std::size_t k = 0; k < 3; ++k) {
+      ASSERT_EQ(child[k], p0.genome[k] / 3.0 + p1.genome[k] / 3.0 + p2.genome[k] / 3.0);
+    }
+  }
+  EXPECT_TRUE(a == b);
+  EXPECT_EQ(emitter.state(), "");  // uniform selection keeps no state
+  EXPECT_THAT([&] { (void)emitter.ask(toy_archive(), a, 1); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("MeanOfThreeEmitter::ask")));
 }
 
 // ---------------------------------------------------------------- configs

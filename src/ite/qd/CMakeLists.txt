@@ -8,6 +8,7 @@ add_library(ite_qd
   iso_line_emitter.cpp
   kd_tree.cpp
   map_elites.cpp
+  mutation_emitter.cpp
   multi_emitter.cpp
   polynomial_emitter.cpp
   sampled_emitter.cpp

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
@@ -26,15 +27,8 @@ void IsoLineEmitterConfig::validate() const {
 }
 
 IsoLineEmitter::IsoLineEmitter(IsoLineEmitterConfig config)
-    : config_((config.validate(), config)), selection_(config_.selector) {}
-
-std::vector<double> IsoLineEmitter::random_genome(Rng& rng) const {
-  std::vector<double> genome(config_.genome_dim);
-  for (double& gene : genome) {
-    gene = rng.uniform01();
-  }
-  return genome;
-}
+    : MutationEmitter((config.validate(), config.genome_dim), config.selector, 2, "IsoLineEmitter"),
+      config_(std::move(config)) {}
 
 std::vector<double> IsoLineEmitter::vary(std::span<const double> x_i,
                                          std::span<const double> x_j,
@@ -50,29 +44,6 @@ std::vector<double> IsoLineEmitter::vary(std::span<const double> x_i,
     child[k] = std::clamp(x, 0.0, 1.0);
   }
   return child;
-}
-
-std::vector<std::vector<double>> IsoLineEmitter::ask(const Archive& archive,
-                                                     Rng& rng,
-                                                     std::size_t batch_size) {
-  check_parent_archive(archive, config_.genome_dim, "IsoLineEmitter::ask");
-  std::vector<std::vector<double>> offspring;
-  offspring.reserve(batch_size);
-  selection_.begin(archive);
-  for (std::size_t i = 0; i < batch_size; ++i) {
-    // curiosity credits the first parent, x_i
-    const Elite& first = selection_.pick(rng);
-    selection_.credit_last_pick();
-    const Elite& second = selection_.pick(rng);
-    offspring.push_back(vary(first.genome, second.genome, rng));
-  }
-  return offspring;
-}
-
-void IsoLineEmitter::tell_results(const std::vector<std::vector<double>>& genomes,
-                                 std::span<const TellInfo> results) {
-  (void)genomes;
-  selection_.tell(results);
 }
 
 }  // namespace ite::qd

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "ite/qd/emitter.hpp"
+#include "ite/qd/mutation_emitter.hpp"
 #include "ite/qd/selection.hpp"
 
 namespace ite::qd {
@@ -26,17 +26,12 @@ struct IsoLineEmitterConfig {
 
 /// Offspring from two parents drawn independently and uniformly among the filled cells (they
 /// may be the same elite, when the line term vanishes); random genomes are uniform in [0, 1].
-class IsoLineEmitter final : public Emitter {
+class IsoLineEmitter final : public MutationEmitter {
  public:
   /// @throws ite::ConfigError when the config is invalid
   explicit IsoLineEmitter(IsoLineEmitterConfig config);
 
   [[nodiscard]] const IsoLineEmitterConfig& config() const { return config_; }
-
-  [[nodiscard]] std::size_t genome_dim() const override { return config_.genome_dim; }
-
-  /// Each gene `uniform01()`.
-  [[nodiscard]] std::vector<double> random_genome(Rng& rng) const override;
 
   /// One `normal()` for the line step, then one `normal()` per gene for the isotropic step.
   /// Before clipping, the child is distributed as N(x_i, iso_stddev^2 I + line_stddev^2 d d^T)
@@ -48,23 +43,16 @@ class IsoLineEmitter final : public Emitter {
                                          std::span<const double> x_j,
                                          Rng& rng) const;
 
-  /// Per offspring: x_i then x_j via `Archive::sample_elite`, then `vary()`.
-  [[nodiscard]] std::vector<std::vector<double>> ask(const Archive& archive,
-                                                     Rng& rng,
-                                                     std::size_t batch_size) override;
-
-  /// Credits the parents (curiosity selection); nothing with uniform selection.
-  void tell_results(const std::vector<std::vector<double>>& genomes,
-                    std::span<const TellInfo> results) override;
-
-  /// @returns the curiosity scores ("" with uniform selection)
-  [[nodiscard]] std::string state() const override { return selection_.state(); }
-
-  void restore_state(const std::string& text) override { selection_.restore_state(text); }
+ protected:
+  /// `vary(x_i, x_j)` (`ask()`: two parents per offspring, x_i then x_j; curiosity credits
+  /// x_i).
+  [[nodiscard]] std::vector<double> vary_parents(std::span<const std::span<const double>> parents,
+                                                 Rng& rng) const override {
+    return vary(parents[0], parents[1], rng);
+  }
 
  private:
   IsoLineEmitterConfig config_;
-  ParentSelection selection_;
 };
 
 }  // namespace ite::qd

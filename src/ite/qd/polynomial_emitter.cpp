@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
@@ -26,15 +27,9 @@ void PolynomialEmitterConfig::validate() const {
 }
 
 PolynomialMutationEmitter::PolynomialMutationEmitter(PolynomialEmitterConfig config)
-    : config_((config.validate(), config)), selection_(config_.selector) {}
-
-std::vector<double> PolynomialMutationEmitter::random_genome(Rng& rng) const {
-  std::vector<double> genome(config_.genome_dim);
-  for (double& gene : genome) {
-    gene = rng.uniform01();
-  }
-  return genome;
-}
+    : MutationEmitter(
+        (config.validate(), config.genome_dim), config.selector, 1, "PolynomialMutationEmitter"),
+      config_(std::move(config)) {}
 
 std::vector<double> PolynomialMutationEmitter::mutate(std::span<const double> parent,
                                                       Rng& rng) const {
@@ -61,27 +56,6 @@ std::vector<double> PolynomialMutationEmitter::mutate(std::span<const double> pa
     gene = std::clamp(gene + delta, 0.0, 1.0);
   }
   return child;
-}
-
-std::vector<std::vector<double>> PolynomialMutationEmitter::ask(const Archive& archive,
-                                                                Rng& rng,
-                                                                std::size_t batch_size) {
-  check_parent_archive(archive, config_.genome_dim, "PolynomialMutationEmitter::ask");
-  std::vector<std::vector<double>> offspring;
-  offspring.reserve(batch_size);
-  selection_.begin(archive);
-  for (std::size_t i = 0; i < batch_size; ++i) {
-    const Elite& parent = selection_.pick(rng);
-    selection_.credit_last_pick();
-    offspring.push_back(mutate(parent.genome, rng));
-  }
-  return offspring;
-}
-
-void PolynomialMutationEmitter::tell_results(const std::vector<std::vector<double>>& genomes,
-                                            std::span<const TellInfo> results) {
-  (void)genomes;
-  selection_.tell(results);
 }
 
 }  // namespace ite::qd

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "ite/qd/emitter.hpp"
+#include "ite/qd/mutation_emitter.hpp"
 #include "ite/qd/selection.hpp"
 
 namespace ite::qd {
@@ -26,17 +26,12 @@ struct PolynomialEmitterConfig {
 
 /// Offspring: a parent uniform among the filled cells, each gene mutated with probability
 /// `mutation_rate` by the polynomial distribution; random genomes are uniform in [0, 1].
-class PolynomialMutationEmitter final : public Emitter {
+class PolynomialMutationEmitter final : public MutationEmitter {
  public:
   /// @throws ite::ConfigError when the config is invalid
   explicit PolynomialMutationEmitter(PolynomialEmitterConfig config);
 
   [[nodiscard]] const PolynomialEmitterConfig& config() const { return config_; }
-
-  [[nodiscard]] std::size_t genome_dim() const override { return config_.genome_dim; }
-
-  /// Each gene `uniform01()`.
-  [[nodiscard]] std::vector<double> random_genome(Rng& rng) const override;
 
   /// Per gene: one `bernoulli(mutation_rate)` draw and, when it succeeds, one `uniform01()` u:
   /// with x the gene, d1 = x, d2 = 1 - x, p = 1 / (eta + 1),
@@ -47,22 +42,15 @@ class PolynomialMutationEmitter final : public Emitter {
   /// @throws std::invalid_argument when the size is wrong or a gene is outside [0, 1]
   [[nodiscard]] std::vector<double> mutate(std::span<const double> parent, Rng& rng) const;
 
-  [[nodiscard]] std::vector<std::vector<double>> ask(const Archive& archive,
-                                                     Rng& rng,
-                                                     std::size_t batch_size) override;
-
-  /// Credits the parents (curiosity selection); nothing with uniform selection.
-  void tell_results(const std::vector<std::vector<double>>& genomes,
-                    std::span<const TellInfo> results) override;
-
-  /// @returns the curiosity scores ("" with uniform selection)
-  [[nodiscard]] std::string state() const override { return selection_.state(); }
-
-  void restore_state(const std::string& text) override { selection_.restore_state(text); }
+ protected:
+  /// `mutate(parents[0])` (`ask()`: one parent per offspring, uniform or curiosity).
+  [[nodiscard]] std::vector<double> vary_parents(std::span<const std::span<const double>> parents,
+                                                 Rng& rng) const override {
+    return mutate(parents[0], rng);
+  }
 
  private:
   PolynomialEmitterConfig config_;
-  ParentSelection selection_;
 };
 
 }  // namespace ite::qd

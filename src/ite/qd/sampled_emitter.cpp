@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
@@ -25,7 +26,8 @@ void SampledEmitterConfig::validate() const {
 }
 
 SampledEmitter::SampledEmitter(SampledEmitterConfig config)
-    : config_((config.validate(), config)), selection_(config_.selector) {}
+    : MutationEmitter((config.validate(), config.genome_dim), config.selector, 1, "SampledEmitter"),
+      config_(std::move(config)) {}
 
 double SampledEmitter::value(int k) const {
   ITE_CHECK(k >= 0 && k < config_.num_values, "SampledEmitter::value: k = " + std::to_string(k)
@@ -55,27 +57,6 @@ std::vector<double> SampledEmitter::mutate(std::span<const double> parent, Rng& 
     }
   }
   return child;
-}
-
-std::vector<std::vector<double>> SampledEmitter::ask(const Archive& archive,
-                                                     Rng& rng,
-                                                     std::size_t batch_size) {
-  check_parent_archive(archive, config_.genome_dim, "SampledEmitter::ask");
-  std::vector<std::vector<double>> offspring;
-  offspring.reserve(batch_size);
-  selection_.begin(archive);
-  for (std::size_t i = 0; i < batch_size; ++i) {
-    const Elite& parent = selection_.pick(rng);
-    selection_.credit_last_pick();
-    offspring.push_back(mutate(parent.genome, rng));
-  }
-  return offspring;
-}
-
-void SampledEmitter::tell_results(const std::vector<std::vector<double>>& genomes,
-                                 std::span<const TellInfo> results) {
-  (void)genomes;
-  selection_.tell(results);
 }
 
 }  // namespace ite::qd

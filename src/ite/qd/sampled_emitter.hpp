@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "ite/qd/emitter.hpp"
+#include "ite/qd/mutation_emitter.hpp"
 #include "ite/qd/selection.hpp"
 
 namespace ite::qd {
@@ -26,14 +26,12 @@ struct SampledEmitterConfig {
 };
 
 /// See `SampledEmitterConfig`. No crossover.
-class SampledEmitter final : public Emitter {
+class SampledEmitter final : public MutationEmitter {
  public:
   /// @throws ite::ConfigError when the config is invalid
   explicit SampledEmitter(SampledEmitterConfig config);
 
   [[nodiscard]] const SampledEmitterConfig& config() const { return config_; }
-
-  [[nodiscard]] std::size_t genome_dim() const override { return config_.genome_dim; }
 
   /// @param k in [0, num_values)
   /// @returns exactly static_cast<double>(k) / static_cast<double>(num_values - 1)
@@ -48,24 +46,15 @@ class SampledEmitter final : public Emitter {
   /// @throws std::invalid_argument when the size is wrong
   [[nodiscard]] std::vector<double> mutate(std::span<const double> parent, Rng& rng) const;
 
-  /// Per offspring: a parent uniform among the filled cells (`Archive::sample_elite`), then
-  /// `mutate()`.
-  [[nodiscard]] std::vector<std::vector<double>> ask(const Archive& archive,
-                                                     Rng& rng,
-                                                     std::size_t batch_size) override;
-
-  /// Credits the parents (curiosity selection); nothing with uniform selection.
-  void tell_results(const std::vector<std::vector<double>>& genomes,
-                    std::span<const TellInfo> results) override;
-
-  /// @returns the curiosity scores ("" with uniform selection)
-  [[nodiscard]] std::string state() const override { return selection_.state(); }
-
-  void restore_state(const std::string& text) override { selection_.restore_state(text); }
+ protected:
+  /// `mutate(parents[0])` (`ask()`: one parent per offspring, uniform or curiosity).
+  [[nodiscard]] std::vector<double> vary_parents(std::span<const std::span<const double>> parents,
+                                                 Rng& rng) const override {
+    return mutate(parents[0], rng);
+  }
 
  private:
   SampledEmitterConfig config_;
-  ParentSelection selection_;
 };
 
 }  // namespace ite::qd
