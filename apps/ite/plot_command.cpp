@@ -25,6 +25,7 @@
 #include "ite/adapt/repertoire.hpp"
 #include "ite/core/atomic_file.hpp"
 #include "ite/core/error.hpp"
+#include "ite/io/csv.hpp"
 #include "ite/io/map_io.hpp"
 #include "ite/qd/cvt.hpp"
 #include "ite/qd/grid.hpp"
@@ -202,90 +203,38 @@ struct TraceRow {
 
 /// Reads the `ite adapt --trace` CSV: the columns trial, entry, cell and observed by name.
 std::vector<TraceRow> read_trace(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) {
-    throw IoError(fmt::format("{}: cannot read the adaptation trace", path));
-  }
-  std::string line;
-  if (!std::getline(in, line)) {
-    throw ConfigError(fmt::format("{}: empty file, expected an `ite adapt --trace` CSV", path));
-  }
-  std::vector<std::string> header;
-  {
-    std::stringstream ss(line);
-    std::string f;
-    while (std::getline(ss, f, ',')) {
-      header.push_back(f);
-    }
-  }
-  auto column = [&](const std::string& name) {
-    for (std::size_t i = 0; i < header.size(); ++i) {
-      if (header[i] == name) {
-        return i;
-      }
-    }
-    throw ConfigError(fmt::format("{}: no '{}' column; expected an `ite adapt --trace` CSV "
-                                  "(trial,entry,cell,...,observed,...)",
-                                  path, name));
-  };
-  const std::size_t c_trial = column("trial");
-  const std::size_t c_entry = column("entry");
-  const std::size_t c_cell = column("cell");
+  const io::CsvTable csv = io::CsvTable::read_file(
+      path, "an `ite adapt --trace` CSV (trial,entry,cell,...,observed,...)");
+  const std::size_t c_trial = csv.column("trial");
+  const std::size_t c_entry = csv.column("entry");
+  const std::size_t c_cell = csv.column("cell");
   // the hexapod's trace has `observed`; the arm's has the distance to its target instead
-  auto has = [&](const std::string& name) {
-    return std::find(header.begin(), header.end(), name) != header.end();
-  };
-  const bool arm = !has("observed") && has("distance_m") && has("target_x_m");
-  const std::size_t c_obs = column(arm ? "distance_m" : "observed");
-  const std::size_t c_tx = arm ? column("target_x_m") : 0;
-  const std::size_t c_ty = arm ? column("target_y_m") : 0;
-  std::optional<std::size_t> c_pred;
-  for (std::size_t i = 0; i < header.size(); ++i) {
-    if (header[i] == "predicted_mean") {
-      c_pred = i;
-    }
-  }
+  const bool arm = !csv.find("observed") && csv.find("distance_m") && csv.find("target_x_m");
+  const std::size_t c_obs = csv.column(arm ? "distance_m" : "observed");
+  const std::size_t c_tx = arm ? csv.column("target_x_m") : 0;
+  const std::size_t c_ty = arm ? csv.column("target_y_m") : 0;
+  const std::optional<std::size_t> c_pred = csv.find("predicted_mean");
   std::vector<TraceRow> rows;
-  int line_no = 1;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line.empty()) {
-      continue;
-    }
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    std::string v;
-    while (std::getline(ss, v, ',')) {
-      f.push_back(v);
-    }
-    if (f.size() != header.size()) {
-      throw ConfigError(fmt::format("{}:{}: {} fields, expected {} as in the header", path,
-                                    line_no, f.size(), header.size()));
-    }
+  for (const io::CsvRecord& f : csv.records()) {
     TraceRow r;
-    try {
-      std::size_t used = 0;
-      r.trial = std::stoi(f[c_trial], &used);
-      r.entry = std::stoll(f[c_entry]);
-      r.cell = std::stoll(f[c_cell]);
-      r.observed = arm ? -std::stod(f[c_obs]) : std::stod(f[c_obs]);  // performance = -distance
-      if (arm) {
-        r.target = std::array<double, 2>{std::stod(f[c_tx]), std::stod(f[c_ty])};
-      }
-      if (c_pred) {
-        r.predicted_mean = std::stod(f[*c_pred]);
-      }
-    } catch (const std::exception&) {
-      throw ConfigError(fmt::format("{}:{}: trial/entry/cell/observed '{}' are not numbers",
-                                    path, line_no, line));
+    r.trial = static_cast<int>(f.integer(c_trial));
+    r.entry = f.integer(c_entry);
+    r.cell = f.integer(c_cell);
+    const double obs = f.number(c_obs, /*allow_non_finite=*/true);
+    r.observed = arm ? -obs : obs;  // performance = -distance
+    if (arm) {
+      r.target = std::array<double, 2>{f.number(c_tx), f.number(c_ty)};
+    }
+    if (c_pred) {
+      r.predicted_mean = f.number(*c_pred, /*allow_non_finite=*/true);
     }
     if (r.trial != static_cast<int>(rows.size()) + 1) {
       throw ConfigError(fmt::format("{}:{}: trial {}, expected {} (trials in order from 1)",
-                                    path, line_no, r.trial, rows.size() + 1));
+                                    path, f.line(), r.trial, rows.size() + 1));
     }
     if (!std::isfinite(r.observed)) {
-      throw ConfigError(fmt::format("{}:{}: observed value '{}' is not finite", path, line_no,
-                                    f[c_obs]));
+      throw ConfigError(fmt::format("{}:{}: observed value '{}' is not finite", path, f.line(),
+                                    f.field(c_obs)));
     }
     rows.push_back(r);
   }
@@ -432,19 +381,6 @@ struct CompareRun {
   std::string no_cpu_reason;  ///< why cpu_s is empty
 };
 
-std::vector<std::string> split_csv_line(const std::string& line) {
-  std::vector<std::string> f;
-  std::string v;
-  std::stringstream ss(line);
-  while (std::getline(ss, v, ',')) {
-    f.push_back(v);
-  }
-  if (!line.empty() && line.back() == ',') {
-    f.emplace_back();  // a trailing empty field (a resumed run's empty cpu_s)
-  }
-  return f;
-}
-
 /// The run directory's name with a trailing seed suffix `_sN` removed: `sampled_s2` -> `sampled`.
 std::string strip_seed_suffix(const std::string& name) {
   const std::size_t us = name.rfind("_s");
@@ -483,79 +419,36 @@ CompareRun read_compare_run(const std::string& dir) {
   CompareRun run;
   run.dir = dir;
   run.name = fs::weakly_canonical(fs::absolute(dir)).filename().string();
-  std::ifstream in(stats);
-  std::string line;
-  if (!in || !std::getline(in, line)) {
-    throw ConfigError(fmt::format("{}: empty file, expected the stats.csv of `ite map`",
-                                  stats.string()));
-  }
-  const std::vector<std::string> header = split_csv_line(line);
-  auto find = [&](const std::string& name) -> std::optional<std::size_t> {
-    const auto it = std::find(header.begin(), header.end(), name);
-    return it == header.end() ? std::nullopt
-                              : std::optional<std::size_t>(static_cast<std::size_t>(
-                                    it - header.begin()));
-  };
-  auto column = [&](const std::string& name) {
-    const std::optional<std::size_t> c = find(name);
-    if (!c) {
-      throw ConfigError(fmt::format("{}: no '{}' column (expected the stats.csv of `ite map`: "
-                                    "generation,evaluations,...,coverage,best,mean,qd_score,"
-                                    "elapsed_s[,cpu_s])",
-                                    stats.string(), name));
-    }
-    return *c;
-  };
-  const std::size_t c_gen = column("generation");
-  const std::size_t c_ev = column("evaluations");
-  const std::size_t c_el = column("elites");
-  const std::size_t c_cov = column("coverage");
-  const std::size_t c_best = column("best");
-  const std::size_t c_qd = column("qd_score");
-  const std::size_t c_wall = column("elapsed_s");
-  const std::optional<std::size_t> c_cpu = find("cpu_s");
+  const io::CsvTable csv = io::CsvTable::read_file(
+      stats, "the stats.csv of `ite map` (generation,evaluations,...,coverage,best,mean,qd_score,"
+             "elapsed_s[,cpu_s])");
+  const std::size_t c_gen = csv.column("generation");
+  const std::size_t c_ev = csv.column("evaluations");
+  const std::size_t c_el = csv.column("elites");
+  const std::size_t c_cov = csv.column("coverage");
+  const std::size_t c_best = csv.column("best");
+  const std::size_t c_qd = csv.column("qd_score");
+  const std::size_t c_wall = csv.column("elapsed_s");
+  const std::optional<std::size_t> c_cpu = csv.find("cpu_s");
   bool cpu_complete = c_cpu.has_value();
   std::vector<double> cpu;
-  int line_no = 1;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line.empty()) {
-      continue;
-    }
-    const std::vector<std::string> f = split_csv_line(line);
-    if (f.size() != header.size()) {
-      throw IoError(fmt::format("{}:{}: {} fields, expected {} as in the header",
-                                stats.string(), line_no, f.size(), header.size()));
-    }
-    auto number = [&](std::size_t c) {
-      try {
-        std::size_t used = 0;
-        const double v = std::stod(f[c], &used);
-        if (used != f[c].size() || !std::isfinite(v)) {
-          throw std::invalid_argument("trailing text");
-        }
-        return v;
-      } catch (const std::exception&) {
-        throw IoError(fmt::format("{}:{}: column '{}' is '{}', expected a number",
-                                  stats.string(), line_no, header[c], f[c]));
-      }
-    };
-    run.generations.push_back(static_cast<std::int64_t>(number(c_gen)));
-    run.evaluations.push_back(static_cast<std::int64_t>(number(c_ev)));
-    run.elites.push_back(static_cast<std::int64_t>(number(c_el)));
-    run.coverage.push_back(number(c_cov));
-    run.best.push_back(number(c_best));
-    run.qd_score.push_back(number(c_qd));
-    run.elapsed_s.push_back(number(c_wall));
-    if (c_cpu && f[*c_cpu].empty()) {
+  for (const io::CsvRecord& f : csv.records()) {
+    run.generations.push_back(f.integer(c_gen));
+    run.evaluations.push_back(f.integer(c_ev));
+    run.elites.push_back(f.integer(c_el));
+    run.coverage.push_back(f.number(c_cov));
+    run.best.push_back(f.number(c_best));
+    run.qd_score.push_back(f.number(c_qd));
+    run.elapsed_s.push_back(f.number(c_wall));
+    if (c_cpu && f.field(*c_cpu).empty()) {
       cpu_complete = false;  // rows from before the column: CPU time counts from the resume
     } else if (c_cpu) {
-      cpu.push_back(number(*c_cpu));
+      cpu.push_back(f.number(*c_cpu));
     }
     if (run.evaluations.size() > 1 &&
         run.evaluations.back() < run.evaluations[run.evaluations.size() - 2]) {
       throw IoError(fmt::format("{}:{}: evaluations {} after {}, expected them in order",
-                                stats.string(), line_no, run.evaluations.back(),
+                                stats.string(), f.line(), run.evaluations.back(),
                                 run.evaluations[run.evaluations.size() - 2]));
     }
   }
@@ -703,13 +596,7 @@ void run_plot_compare(const PlotCompareOptions& opt) {
   }
 
   // CSV text fields (a group or emitter may hold commas)
-  auto quoted = [](const std::string& s) {
-    std::string q = "\"";
-    for (const char c : s) {
-      q += c == '"' ? std::string("\"\"") : std::string(1, c);
-    }
-    return q + "\"";
-  };
+  const auto quoted = [](const std::string& text) { return io::csv_quoted(text); };
   std::string data = "group,run,evaluations,coverage_pct,fitness_sum,best,hours\n";
   for (const CompareRun& r : runs) {
     for (std::size_t i = 0; i < r.evaluations.size(); ++i) {

@@ -234,11 +234,14 @@ bool TomlReader::read_integer(std::string_view key,
   return true;
 }
 
-bool TomlReader::read_reals(std::string_view key,
-                            std::vector<double>& value,
+template <typename T>
+bool TomlReader::read_array(std::string_view key,
+                            std::vector<T>& value,
                             const FieldSpec& spec) const {
-  const std::string what = spec.count > 0 ? fmt::format("an array of {} numbers", spec.count)
-                                          : std::string("an array of numbers");
+  constexpr bool kReals = std::is_same_v<T, double>;
+  const std::string noun = kReals ? "numbers" : "strings";
+  const std::string what = spec.count > 0 ? fmt::format("an array of {} {}", spec.count, noun)
+                                          : "an array of " + noun;
   const toml::node* n = table_of(table_).get(key);
   if (n == nullptr) {
     if (spec.required) {
@@ -250,14 +253,17 @@ bool TomlReader::read_reals(std::string_view key,
   if (a == nullptr) {
     fail(key, with_note(what, spec));
   }
-  std::vector<double> out;
+  std::vector<T> out;
   for (const toml::node& e : *a) {
-    const auto v = e.value<double>();
+    // a number may be written as an integer; a string must be a string
+    const std::optional<T> v = kReals ? e.value<T>() : e.value_exact<T>();
     if (!v) {
       fail(key, with_note(what, spec));
     }
-    if ((spec.min && !(*v >= *spec.min)) || (spec.max && !(*v <= *spec.max))) {
-      fail(key, with_note(what + " each " + real_expectation(spec).substr(9), spec));
+    if constexpr (kReals) {
+      if ((spec.min && !(*v >= *spec.min)) || (spec.max && !(*v <= *spec.max))) {
+        fail(key, with_note(what + " each " + real_expectation(spec).substr(9), spec));
+      }
     }
     out.push_back(*v);
   }
@@ -268,35 +274,16 @@ bool TomlReader::read_reals(std::string_view key,
   return true;
 }
 
+bool TomlReader::read_reals(std::string_view key,
+                            std::vector<double>& value,
+                            const FieldSpec& spec) const {
+  return read_array(key, value, spec);
+}
+
 bool TomlReader::read_strings(std::string_view key,
                               std::vector<std::string>& value,
                               const FieldSpec& spec) const {
-  const std::string what = spec.count > 0 ? fmt::format("an array of {} strings", spec.count)
-                                          : std::string("an array of strings");
-  const toml::node* n = table_of(table_).get(key);
-  if (n == nullptr) {
-    if (spec.required) {
-      fail(key, with_note(what + " (required)", spec));
-    }
-    return false;
-  }
-  const toml::array* a = n->as_array();
-  if (a == nullptr) {
-    fail(key, with_note(what, spec));
-  }
-  std::vector<std::string> out;
-  for (const toml::node& e : *a) {
-    const auto v = e.value_exact<std::string>();
-    if (!v) {
-      fail(key, with_note(what, spec));
-    }
-    out.push_back(*v);
-  }
-  if (spec.count > 0 && out.size() != spec.count) {
-    fail(key, with_note(fmt::format("{} (got {})", what, out.size()), spec));
-  }
-  value = std::move(out);
-  return true;
+  return read_array(key, value, spec);
 }
 
 TomlReader TomlReader::child_table(std::string_view key) const {

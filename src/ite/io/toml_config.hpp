@@ -204,6 +204,8 @@ class TomlReader {
                     const FieldSpec& spec,
                     std::int64_t type_min,
                     std::int64_t type_max) const;
+  template <typename T>
+  bool read_array(std::string_view key, std::vector<T>& value, const FieldSpec& spec) const;
   bool read_reals(std::string_view key, std::vector<double>& value, const FieldSpec& spec) const;
   bool read_strings(std::string_view key,
                     std::vector<std::string>& value,
