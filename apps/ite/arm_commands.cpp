@@ -3,7 +3,6 @@
 #include "apps/ite/arm_commands.hpp"
 #include "apps/ite/commands.hpp"
 #include "apps/ite/cli_checks.hpp"
-#include "apps/ite/map_run.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -21,7 +20,6 @@
 #include <fmt/core.h>
 #include <limits>
 #include <nlohmann/json.hpp>
-#include <toml++/toml.h>
 #include <unistd.h>
 
 #include "ite/adapt/bo_params.hpp"
@@ -32,7 +30,6 @@
 #include "ite/core/rng.hpp"
 #include "ite/core/version.hpp"
 #include "ite/qd/map_elites.hpp"
-#include "ite/qd/polynomial_emitter.hpp"
 #include "ite/robots/arm/adaptation.hpp"
 #include "ite/robots/arm/evaluator.hpp"
 
@@ -41,136 +38,6 @@ namespace ite::app {
 namespace {
 
 namespace arm = ite::robots::arm;
-
-constexpr const char* kEngine = "none (closed-form kinematics)";
-
-/// `ite map --robot arm` settings; configs/map_arm.toml lists every key.
-struct ArmMapConfig {
-  std::uint64_t evaluations{0};
-  std::uint64_t seed{1};
-  int cells_per_dim{arm::kDefaultCellsPerDim};
-  int checkpoint_every{100};
-  qd::MapElitesConfig map_elites{};
-  qd::PolynomialEmitterConfig polynomial{
-      .genome_dim = arm::kNumJoints, .eta = 10.0, .mutation_rate = 1.0 / arm::kNumJoints};
-
-  ArmMapConfig() {
-    map_elites.num_random_init = 400;
-    map_elites.batch_size = 400;
-    map_elites.archive.qd_score_offset = -3.0;  // fitness >= -(pi/2)^2: rad^2
-  }
-
-  void validate() const {
-    (void)arm::grid_config(cells_per_dim);
-    if (checkpoint_every < 1) {
-      throw ConfigError(
-          fmt::format("arm map config: map.checkpoint_every = {}, expected an "
-                      "integer >= 1 (generations)",
-                      checkpoint_every));
-    }
-    map_elites.validate();
-    polynomial.validate();
-  }
-
-  [[nodiscard]] std::string to_toml() const {
-    toml::table t;
-    t.insert("map", toml::table{{"robot", "arm"},
-                                {"evaluations", static_cast<std::int64_t>(evaluations)},
-                                {"seed", static_cast<std::int64_t>(seed)},
-                                {"cells_per_dim", cells_per_dim},
-                                {"checkpoint_every", checkpoint_every}});
-    t.insert("map_elites",
-             toml::table{{"num_random_init", static_cast<std::int64_t>(map_elites.num_random_init)},
-                         {"batch_size", static_cast<std::int64_t>(map_elites.batch_size)}});
-    t.insert("emitter",
-             toml::table{{"eta", polynomial.eta}, {"mutation_rate", polynomial.mutation_rate}});
-    std::ostringstream s;
-    s << "# ite map --robot arm: resolved configuration (docs/arm.md)\n" << t << "\n";
-    return s.str();
-  }
-};
-
-toml::table parse_toml(const std::filesystem::path& path) {
-  try {
-    return toml::parse_file(path.string());
-  } catch (const toml::parse_error& e) {
-    if (!std::filesystem::exists(path)) {
-      throw IoError(fmt::format("{}: cannot open the config file", path.string()));
-    }
-    throw ConfigError(
-        fmt::format("{}:{}: {}", path.string(), e.source().begin.line, e.description()));
-  }
-}
-
-void load_arm_config(const std::filesystem::path& path, ArmMapConfig& c) {
-  const toml::table root = parse_toml(path);
-  const std::string where = path.string();
-  const std::map<std::string, std::set<std::string>> known{
-      {"map", {"robot", "evaluations", "seed", "cells_per_dim", "checkpoint_every"}},
-      {"map_elites", {"num_random_init", "batch_size"}},
-      {"emitter", {"eta", "mutation_rate"}}};
-  for (const auto& [section, node] : root) {
-    const auto it = known.find(std::string(section.str()));
-    if (it == known.end() || !node.is_table()) {
-      throw ConfigError(
-          fmt::format("{}:{}: unknown section '{}' (known: map, map_elites, "
-                      "emitter)",
-                      where, node.source().begin.line, section.str()));
-    }
-    for (const auto& [key, value] : *node.as_table()) {
-      if (it->second.count(std::string(key.str())) == 0) {
-        throw ConfigError(fmt::format("{}:{}: unknown key '{}.{}'", where,
-                                      value.source().begin.line, section.str(), key.str()));
-      }
-    }
-  }
-  const auto integer = [&](const char* section, const char* key, auto& out) {
-    const auto node = root[section][key];
-    if (!node) {
-      return;
-    }
-    using T = std::remove_reference_t<decltype(out)>;
-    const auto v = node.template value_exact<std::int64_t>();
-    const auto max = static_cast<std::int64_t>(std::min<std::uint64_t>(
-        static_cast<std::uint64_t>(std::numeric_limits<T>::max()), kMaxStoredInteger));
-    if (!v || *v < 0 || *v > max) {
-      throw ConfigError(fmt::format("{}:{}: {}.{} must be an integer in 0..{}", where,
-                                    node.node()->source().begin.line, section, key, max));
-    }
-    out = static_cast<T>(*v);
-  };
-  const auto number = [&](const char* section, const char* key, double& out) {
-    const auto node = root[section][key];
-    if (!node) {
-      return;
-    }
-    const auto v = node.template value<double>();
-    if (!v) {
-      throw ConfigError(fmt::format("{}:{}: {}.{} must be a number", where,
-                                    node.node()->source().begin.line, section, key));
-    }
-    out = *v;
-  };
-  if (const auto robot = root["map"]["robot"].value<std::string>(); robot && *robot != "arm") {
-    throw ConfigError(
-        fmt::format("{}: map.robot = '{}', expected 'arm' (this is ite map --robot "
-                    "arm)",
-                    where, *robot));
-  }
-  integer("map", "evaluations", c.evaluations);
-  integer("map", "seed", c.seed);
-  integer("map", "cells_per_dim", c.cells_per_dim);
-  integer("map", "checkpoint_every", c.checkpoint_every);
-  integer("map_elites", "num_random_init", c.map_elites.num_random_init);
-  integer("map_elites", "batch_size", c.map_elites.batch_size);
-  number("emitter", "eta", c.polynomial.eta);
-  number("emitter", "mutation_rate", c.polynomial.mutation_rate);
-  try {
-    c.validate();
-  } catch (const ConfigError& e) {
-    throw ConfigError(fmt::format("{}: {}", where, e.what()));
-  }
-}
 
 std::vector<double> parse_numbers(const std::string& text, const std::string& where) {
   const std::vector<double> out = parse_number_list(
@@ -210,79 +77,6 @@ io::MapFile read_arm_map(const std::string& path, const char* flag) {
     throw ConfigError(fmt::format("{} {}: the map has no entries", flag, path));
   }
   return map;
-}
-
-void run_arm_map(const ArmMapOptions& opt, Distributed& dist) {
-  const std::filesystem::path dir = opt.resume.empty() ? opt.out : opt.resume;
-  ArmMapConfig config;
-  std::optional<io::MapFile> checkpoint;
-  FileLock lock;  // held from before the checkpoint is read until the run ends
-  if (!opt.resume.empty()) {
-    if (!opt.config.empty() || opt.seed_given || !opt.out.empty()) {
-      throw ConfigError(
-          "ite map --resume DIR: the run's settings come from DIR/config.toml; "
-          "only --evals and --threads may be given");
-    }
-    lock = lock_run_dir(dir, dist);
-    require_first_checkpoint(dir);
-    load_arm_config(dir / "config.toml", config);
-    checkpoint = read_arm_map(dir.string(), "--resume");  // one read: the arm's checks, then
-    require_checkpoint(*checkpoint, dir);                  // the checkpoint state
-  } else {
-    if (opt.out.empty()) {
-      throw ConfigError("ite map: --out DIR is required (or --resume DIR)");
-    }
-    if (!opt.config.empty()) {
-      load_arm_config(opt.config, config);
-    }
-    if (opt.seed_given) {
-      config.seed = opt.seed;
-    }
-    require_new_run_dir(dir);
-  }
-  if (opt.evals > 0) {
-    config.evaluations = opt.evals;
-  }
-  if (opt.checkpoint_every > 0) {
-    config.checkpoint_every = opt.checkpoint_every;
-  }
-  if (config.evaluations == 0) {
-    throw ConfigError("ite map: give the budget with --evals N (or map.evaluations in --config)");
-  }
-  config.map_elites.seed = config.seed;
-  config.validate();
-
-  WorkerPool<arm::ArmEvaluator> pool(opt.threads,
-                                     [] { return std::make_unique<arm::ArmEvaluator>(); });
-  MapRunSetup setup;
-  setup.dir = dir;
-  setup.budget = config.evaluations;
-  setup.checkpoint_every = config.checkpoint_every;
-  setup.map_elites = config.map_elites;
-  setup.emitter = std::make_unique<qd::PolynomialMutationEmitter>(config.polynomial);
-  setup.make_cells = [&] { return qd::CellSpace(qd::Grid(arm::grid_config(config.cells_per_dim))); };
-  setup.genome_dim = arm::kNumJoints;
-  setup.descriptor_dim = 2;
-  setup.info.robot = "arm";
-  setup.info.descriptor = "end_effector";
-  setup.info.damage = "intact";
-  setup.info.emitter = "polynomial";
-  setup.info.code_version = fmt::format("ite {} ({})", ite::version(), ite::git_revision());
-  setup.info.engine = kEngine;
-  setup.info.seed = config.seed;
-  setup.info.evaluation = {{"performance", "-variance of the 8 joint angles (rad^2)"},
-                           {"descriptor", "end effector x, y (m)"},
-                           {"cells_per_dim", std::to_string(config.cells_per_dim)}};
-  setup.checkpoint = std::move(checkpoint);
-  setup.config_toml = config.to_toml();
-  setup.banner = fmt::format("arm ({} x {} cells, polynomial mutation eta {}, rate {}), {} threads",
-                             config.cells_per_dim, config.cells_per_dim, config.polynomial.eta,
-                             config.polynomial.mutation_rate, pool.num_threads());
-  setup.fitness_unit = "rad^2";
-  setup.fitness_decimals = 4;
-  setup.quiet = opt.quiet;
-  setup.lock = std::move(lock);
-  drive_map(std::move(setup), dist, pool_evaluate(pool), map_stop_flag());
 }
 
 void run_arm_eval(const ArmEvalOptions& opt) {

@@ -1,6 +1,7 @@
 #pragma once
-// `--robot arm` for `ite map`, `ite eval` and `ite adapt` (docs/arm.md): the existing commands
-// parse their flags and dispatch here; the arm has no physics engine. And `ite experiment arm`.
+// `--robot arm` for `ite eval` and `ite adapt` (docs/arm.md): the existing commands parse their
+// flags and dispatch here; the arm has no physics engine. And `ite experiment arm`. (`ite map
+// --robot arm` is the registry's robots::arm::ArmRobot.)
 
 #include <cstdint>
 #include <filesystem>
@@ -13,23 +14,6 @@
 #include "ite/io/map_io.hpp"
 
 namespace ite::app {
-
-/// `ite map --robot arm` (flags as `ite map`).
-struct ArmMapOptions {
-  std::uint64_t evals{0};
-  int threads{0};
-  std::uint64_t seed{0};
-  bool seed_given{false};
-  std::string out;
-  std::string config;
-  std::string resume;
-  bool quiet{false};
-  int checkpoint_every{0};
-};
-
-/// Builds (or resumes) an arm map with MAP-Elites.
-/// @throws ite::ConfigError on bad flags or config; ite::IoError on file problems
-void run_arm_map(const ArmMapOptions& options, Distributed& dist);
 
 /// `ite eval --robot arm`.
 struct ArmEvalOptions {

@@ -14,7 +14,6 @@
 #include <string>
 #include <vector>
 
-#include "apps/ite/arm_commands.hpp"
 #include "apps/ite/cli_checks.hpp"
 #include "apps/ite/commands.hpp"
 #include "apps/ite/distributed.hpp"
@@ -32,6 +31,8 @@
 #include "ite/robots/hexapod/descriptor.hpp"
 #include "ite/robots/hexapod/evaluator.hpp"
 #include "ite/robots/hexapod/model.hpp"
+#include "ite/robots/registry.hpp"
+#include "ite/run/map_run.hpp"
 #include "ite/sim/physics.hpp"
 
 namespace ite::app {
@@ -40,14 +41,42 @@ namespace {
 
 namespace hx = ite::robots::hexapod;
 
-/// one worker thread's simulator and its telemetry buffer
-struct Worker {
-  Worker(const sim::RobotModel& model, const sim::WorldConfig& world, const hx::EvalConfig& c,
-         const sim::PlantFactory& factory)
-      : evaluator(model, world, c, factory) {}
+/// the hexapod's map trial, with the descriptors that need the trial's telemetry
+class HexapodMapEvaluator final : public qd::Evaluator {
+ public:
+  HexapodMapEvaluator(const sim::RobotModel& model, const sim::WorldConfig& world,
+                      const hx::EvalConfig& evaluation, const sim::PlantFactory& factory,
+                      const MapRunConfig& config)
+      : evaluator_(model, world, evaluation, factory),
+        config_(config),
+        spec_(hx::descriptor_spec(config.descriptor)),
+        telemetry_needed_(hx::needs_telemetry(config.descriptor)) {}
 
-  hx::HexapodEvaluator evaluator;
-  hx::Telemetry telemetry;
+  [[nodiscard]] qd::Evaluation evaluate(std::span<const double> genome) override {
+    if (!telemetry_needed_) {
+      return evaluator_.evaluate(genome);
+    }
+    const hx::TrialResult r = evaluator_.run(genome, &telemetry_);
+    qd::Evaluation e;
+    e.fitness = r.fitness_m;
+    e.valid = r.alive();
+    e.reason = r.reason;
+    e.descriptor = r.alive() ? hx::compute_descriptor(config_.descriptor, telemetry_, r,
+                                                      config_.evaluation)
+                             : std::vector<double>(static_cast<std::size_t>(spec_.dims), 0.0);
+    return e;
+  }
+
+  [[nodiscard]] int genome_dim() const override { return hx::kNumParams; }
+
+  [[nodiscard]] int descriptor_dim() const override { return spec_.dims; }
+
+ private:
+  hx::HexapodEvaluator evaluator_;
+  hx::Telemetry telemetry_;
+  const MapRunConfig& config_;
+  hx::DescriptorSpec spec_;
+  bool telemetry_needed_{false};
 };
 
 struct MapOptions {
@@ -95,11 +124,37 @@ io::MapInfo info_of(const MapRunConfig& c) {
   return info;
 }
 
+/// the hexapod's map settings (until the hexapod is a run::Robot of the registry)
+run::MapSettings hexapod_map_settings(const MapRunConfig& config) {
+  run::MapSettings s;
+  const hx::DescriptorSpec spec = hx::descriptor_spec(config.descriptor);
+  s.genome_dim = hx::kNumParams;
+  s.descriptor_dim = spec.grid.lower.size();
+  s.make_cells = [config, spec](int threads) -> qd::CellSpace {
+    // the descriptor's grid, or a CVT over the same box (saved with the map)
+    if (config.cells != "cvt") {
+      return qd::Grid(spec.grid);
+    }
+    qd::CvtConfig cvt;
+    cvt.num_centroids = config.cvt_cells;
+    cvt.num_samples = config.cvt_samples;
+    cvt.lower = spec.grid.lower;
+    cvt.upper = spec.grid.upper;
+    cvt.seed = config.seed;
+    return qd::Cvt::build(cvt, threads);
+  };
+  s.make_emitter = [config] { return make_map_emitter(config, hx::kNumParams); };
+  s.map_elites = config.map_elites;
+  s.evaluations = config.evaluations;
+  s.checkpoint_every = config.checkpoint_every;
+  s.info = info_of(config);
+  s.config_toml = config.to_toml();
+  return s;
+}
+
 void run_map(const MapOptions& opt, Distributed& dist) {
   const std::filesystem::path dir = opt.resume.empty() ? opt.out : opt.resume;
   MapRunConfig config;
-  std::optional<io::MapFile> checkpoint;
-  FileLock lock;  // held from before the checkpoint is read until the run ends
   if (!opt.resume.empty()) {
     // everything comes from the run directory; only the budget and the threads may change
     if (!opt.config.empty() || opt.seed_given || !opt.descriptor.empty() || !opt.out.empty()
@@ -107,9 +162,7 @@ void run_map(const MapOptions& opt, Distributed& dist) {
       throw ConfigError("ite map --resume DIR: the run's settings come from DIR/config.toml; "
                         "only --evals and --threads may be given");
     }
-    lock = lock_run_dir(dir, dist);
     load_map_config(dir / "config.toml", config);
-    checkpoint = read_checkpoint(dir);
   } else {
     if (opt.out.empty()) {
       throw ConfigError("ite map: --out DIR is required (or --resume DIR)");
@@ -129,7 +182,7 @@ void run_map(const MapOptions& opt, Distributed& dist) {
     if (!opt.physics.empty()) {
       config.physics = opt.physics;
     }
-    require_new_run_dir(dir);
+    run::require_new_run_dir(dir);
   }
   if (opt.evals > 0) {
     config.evaluations = opt.evals;
@@ -153,66 +206,59 @@ void run_map(const MapOptions& opt, Distributed& dist) {
   }();
   const hx::EvalConfig evaluation = config.evaluation.for_physics(physics);
   const sim::PlantFactory factory = sim::plant_factory(physics);
-  const hx::DescriptorSpec spec = hx::descriptor_spec(config.descriptor);
-  const bool telemetry = hx::needs_telemetry(config.descriptor);
-  WorkerPool<Worker> pool(opt.threads, [&] {
-    return std::make_unique<Worker>(model, world, evaluation, factory);
-  });
+  const MapOnlyRobot robot(
+      fmt::format("{} on {} ({})", config.robot, sim::engine_version(physics),
+                  damage.to_string()),
+      hexapod_map_settings(config), [&]() -> std::unique_ptr<qd::Evaluator> {
+        return std::make_unique<HexapodMapEvaluator>(model, world, evaluation, factory, config);
+      });
+  execute_map_run(robot, {.dir = dir, .resume = !opt.resume.empty(), .threads = opt.threads,
+                          .quiet = opt.quiet},
+                  dist);
+}
 
-  // evaluation of one genome, used by every rank
-  const auto evaluate_local = [&](const std::vector<std::vector<double>>& genomes,
-                                  std::span<const std::size_t> indices,
-                                  std::vector<qd::Evaluation>& out) {
-    pool.run(
-        indices.size(),
-        [&](Worker& w, std::size_t k) {
-          const std::vector<double>& genome = genomes[indices[k]];
-          if (!telemetry) {
-            out[k] = w.evaluator.evaluate(genome);
-            return;
-          }
-          const hx::TrialResult r = w.evaluator.run(genome, &w.telemetry);
-          qd::Evaluation e;
-          e.fitness = r.fitness_m;
-          e.valid = r.alive();
-          e.reason = r.reason;
-          e.descriptor = r.alive() ? hx::compute_descriptor(config.descriptor, w.telemetry, r,
-                                                            config.evaluation)
-                                   : std::vector<double>(static_cast<std::size_t>(spec.dims), 0.0);
-          out[k] = std::move(e);
-        },
-        &map_stop_flag());
-  };
-
-  MapRunSetup setup;
-  setup.dir = dir;
-  setup.budget = config.evaluations;
-  setup.checkpoint_every = config.checkpoint_every;
-  setup.map_elites = config.map_elites;
-  setup.emitter = make_map_emitter(config, hx::kNumParams);
-  setup.make_cells = [&]() -> qd::CellSpace {
-    // the descriptor's grid, or a CVT over the same box (saved with the map)
-    if (config.cells != "cvt") {
-      return qd::Grid(spec.grid);
+/// `ite map` for a robot of the registry: flags -> RobotSpec -> make_robot -> MapRun
+void run_robot_map(const MapOptions& opt, const std::string& name, Distributed& dist) {
+  const bool resume = !opt.resume.empty();
+  const std::filesystem::path dir = resume ? opt.resume : opt.out;
+  run::RobotSpec spec;
+  if (resume) {
+    // everything comes from the run directory; only the budget and the threads may change
+    if (!opt.config.empty() || opt.seed_given || !opt.descriptor.empty() || !opt.out.empty()
+        || !opt.physics.empty() || !opt.robot_config.empty()) {
+      throw ConfigError("ite map --resume DIR: the run's settings come from DIR/config.toml; "
+                        "only --evals and --threads may be given");
     }
-    qd::CvtConfig cvt;
-    cvt.num_centroids = config.cvt_cells;
-    cvt.num_samples = config.cvt_samples;
-    cvt.lower = spec.grid.lower;
-    cvt.upper = spec.grid.upper;
-    cvt.seed = config.seed;
-    return qd::Cvt::build(cvt, pool.num_threads());
-  };
-  setup.genome_dim = hx::kNumParams;
-  setup.descriptor_dim = spec.grid.lower.size();
-  setup.info = info_of(config);
-  setup.checkpoint = std::move(checkpoint);
-  setup.config_toml = config.to_toml();
-  setup.banner = fmt::format("{} on {} ({}), {} threads", config.robot,
-                             sim::engine_version(physics), damage.to_string(), pool.num_threads());
-  setup.quiet = opt.quiet;
-  setup.lock = std::move(lock);
-  drive_map(std::move(setup), dist, evaluate_local, map_stop_flag());
+    spec = run::robot_spec_of_run(dir);
+    spec.name = name;  // --robot, if given, must be the run's (its config loader says so)
+  } else {
+    if (opt.out.empty()) {
+      throw ConfigError("ite map: --out DIR is required (or --resume DIR)");
+    }
+    if (!opt.config.empty() && !opt.robot_config.empty()) {
+      throw ConfigError("--config and --robot-config both name the robot's config: give one");
+    }
+    spec.name = name;
+    spec.config = opt.robot_config.empty() ? opt.config : opt.robot_config;
+    spec.descriptor = opt.descriptor;
+    spec.physics = opt.physics;
+    if (opt.seed_given) {
+      spec.seed = opt.seed;
+    }
+  }
+  if (opt.evals > 0) {
+    spec.evaluations = opt.evals;
+  }
+  if (opt.checkpoint_every > 0) {
+    spec.checkpoint_every = opt.checkpoint_every;
+  }
+  const std::unique_ptr<run::Robot> robot = robots::make_robot(spec);
+  if (!resume) {
+    run::require_new_run_dir(dir);
+  }
+  execute_map_run(*robot, {.dir = dir, .resume = resume, .threads = opt.threads,
+                           .quiet = opt.quiet},
+                  dist);
 }
 
 void run_info(const std::string& path, bool json, const std::string& robot) {
@@ -262,7 +308,7 @@ void run_import(const std::string& format, const std::string& file, const std::s
   if (out.empty()) {
     throw ConfigError("ite map import: --out DIR is required");
   }
-  require_no_map(out, "import");
+  run::require_no_map(out, "import");
   io::MapInfo info;
   info.code_version = "imported from the 2015 text archive " + file;
   info.emitter = "unknown";
@@ -352,17 +398,11 @@ void add_map_command(CLI::App& app, Distributed& dist) {
     // a resumed run is the robot's its directory says
     const std::string robot =
         !opt->robot.empty() || opt->resume.empty() ? opt->robot : run_dir_robot(opt->resume);
-    if (robot == "arm") {
-      if (!opt->descriptor.empty()) {
-        throw ConfigError("--descriptor: the arm's descriptor is its end effector (x, y)");
-      }
-      run_arm_map(ArmMapOptions{.evals = opt->evals, .threads = opt->threads, .seed = opt->seed,
-                                .seed_given = opt->seed_given, .out = opt->out,
-                                .config = opt->config, .resume = opt->resume,
-                                .quiet = opt->quiet, .checkpoint_every = opt->checkpoint_every},
-                  dist);
+    if (robots::knows_robot(robot.empty() ? "hexapod" : robot)) {
+      run_robot_map(*opt, robot.empty() ? "hexapod" : robot, dist);
       return;
     }
+    // the robots that are not in the registry yet
     if (is_mjcf_robot(robot)) {
       if (!opt->descriptor.empty() || !opt->config.empty() || !opt->physics.empty()) {
         throw ConfigError(fmt::format(

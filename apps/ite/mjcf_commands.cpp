@@ -273,25 +273,21 @@ void run_mjcf_eval(const std::string& robot,
 void run_mjcf_map(const MjcfMapOptions& opt, Distributed& dist) {
   const std::filesystem::path dir = opt.resume.empty() ? opt.out : opt.resume;
   MjcfMapRunConfig run;
-  std::optional<io::MapFile> checkpoint;
-  FileLock lock;  // held from before the checkpoint is read until the run ends
   if (!opt.resume.empty()) {
     if (opt.seed_given || !opt.out.empty() || !opt.robot_config.empty()) {
       throw ConfigError("ite map --resume DIR: the run's settings come from DIR/config.toml; "
                         "only --evals and --threads may be given");
     }
-    lock = lock_run_dir(dir, dist);
     run = load_mjcf_run_config(dir / "config.toml");
     if (!opt.robot.empty() && opt.robot != run.robot) {
       throw ConfigError(fmt::format("--robot {}: the run in {} is a map of {}", opt.robot,
                                     dir.string(), run.robot));
     }
-    checkpoint = read_checkpoint(dir);
   } else {
     if (opt.out.empty()) {
       throw ConfigError("ite map --robot mjcf:...: --out DIR is required (or --resume DIR)");
     }
-    require_new_run_dir(dir);
+    ite::run::require_new_run_dir(dir);
     run.robot = opt.robot;
     run.robot_config = std::filesystem::absolute(robot_config_path(opt.robot, opt.robot_config));
     run.seed = opt.seed_given ? opt.seed : 1;
@@ -325,17 +321,14 @@ void run_mjcf_map(const MjcfMapOptions& opt, Distributed& dist) {
   const sim::mujoco::MjcfRobot model(robot_config);
   const int dim = model.config().genome_dim();
   const auto num_feet = static_cast<std::size_t>(model.config().num_feet());
-  WorkerPool<mj::MjcfEvaluator> pool(opt.threads,
-                                     [&] { return std::make_unique<mj::MjcfEvaluator>(model); });
-  MapRunSetup setup;
-  setup.dir = dir;
-  setup.budget = run.evaluations;
-  setup.checkpoint_every = run.checkpoint_every;
-  setup.map_elites.seed = run.seed;
+  ite::run::MapSettings s;
+  s.evaluations = run.evaluations;
+  s.checkpoint_every = run.checkpoint_every;
+  s.map_elites.seed = run.seed;
   qd::SampledEmitterConfig emitter;
   emitter.genome_dim = static_cast<std::size_t>(dim);
-  setup.emitter = std::make_unique<qd::SampledEmitter>(emitter);
-  setup.make_cells = [num_feet] {
+  s.make_emitter = [emitter] { return std::make_unique<qd::SampledEmitter>(emitter); };
+  s.make_cells = [num_feet](int /*threads*/) {
     qd::GridConfig grid;
     grid.cells_per_dim.assign(num_feet, 5);
     grid.lower.assign(num_feet, 0.0);
@@ -343,26 +336,29 @@ void run_mjcf_map(const MjcfMapOptions& opt, Distributed& dist) {
     grid.binning = qd::BinningMode::kRound;
     return qd::CellSpace(qd::Grid(grid));
   };
-  setup.genome_dim = static_cast<std::size_t>(dim);
-  setup.descriptor_dim = num_feet;
-  setup.info.robot = run.robot;
-  setup.info.descriptor = "duty";
-  setup.info.emitter = "sampled";
-  setup.info.physics = "mujoco";
-  setup.info.engine = sim::engine_version(sim::Physics::kMujoco);
-  setup.info.code_version = fmt::format("ite {} ({})", ite::version(), ite::git_revision());
-  setup.info.seed = run.seed;
-  setup.info.evaluation = {{"duration_s", fmt::format("{}", model.config().duration_s)},
-                           {"control_dt_s", fmt::format("{}", model.config().control_dt_s)},
-                           {"robot_config", model.config().source}};
-  setup.checkpoint = std::move(checkpoint);
-  setup.config_toml = run.to_toml();
-  setup.banner = fmt::format("{} on {} ({} signal groups, {} feet), {} threads", run.robot,
-                             sim::engine_version(sim::Physics::kMujoco),
-                             model.config().signals.size(), num_feet, pool.num_threads());
-  setup.quiet = opt.quiet;
-  setup.lock = std::move(lock);
-  drive_map(std::move(setup), dist, pool_evaluate(pool), map_stop_flag());
+  s.genome_dim = static_cast<std::size_t>(dim);
+  s.descriptor_dim = num_feet;
+  s.info.robot = run.robot;
+  s.info.descriptor = "duty";
+  s.info.emitter = "sampled";
+  s.info.physics = "mujoco";
+  s.info.engine = sim::engine_version(sim::Physics::kMujoco);
+  s.info.code_version = fmt::format("ite {} ({})", ite::version(), ite::git_revision());
+  s.info.seed = run.seed;
+  s.info.evaluation = {{"duration_s", fmt::format("{}", model.config().duration_s)},
+                       {"control_dt_s", fmt::format("{}", model.config().control_dt_s)},
+                       {"robot_config", model.config().source}};
+  s.config_toml = run.to_toml();
+  const MapOnlyRobot robot(
+      fmt::format("{} on {} ({} signal groups, {} feet)", run.robot,
+                  sim::engine_version(sim::Physics::kMujoco), model.config().signals.size(),
+                  num_feet),
+      std::move(s), [&]() -> std::unique_ptr<qd::Evaluator> {
+        return std::make_unique<mj::MjcfEvaluator>(model);
+      });
+  execute_map_run(robot, {.dir = dir, .resume = !opt.resume.empty(), .threads = opt.threads,
+                          .quiet = opt.quiet},
+                  dist);
 }
 
 namespace {

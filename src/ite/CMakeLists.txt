@@ -5,8 +5,15 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/gp/CMakeLists.txt AND NOT "gp" IN_LIST ITE
   add_subdirectory(gp)
 endif()
 add_subdirectory(adapt)
+add_subdirectory(run)  # knows no robot and no engine
 add_subdirectory(robots/arm)  # no physics engine
 if(ITE_WITH_ODE)
   add_subdirectory(sim)
   add_subdirectory(robots)
 endif()
+# the robot registry (robots::make_robot): links every robot library this build has
+add_library(ite_robots robots/registry.cpp)
+add_library(ite::robots ALIAS ite_robots)
+target_link_libraries(ite_robots PUBLIC ite::run PRIVATE ite::arm ite_warnings fmt::fmt)
+target_compile_definitions(ite_robots PRIVATE $<$<BOOL:${ITE_WITH_ODE}>:ITE_WITH_ODE=1>
+                           $<$<BOOL:${ITE_WITH_MUJOCO}>:ITE_WITH_MUJOCO=1>)

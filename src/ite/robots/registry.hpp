@@ -17,6 +17,9 @@ namespace ite::robots {
 ///         ite::SimError when the robot cannot be simulated (it does not settle)
 [[nodiscard]] std::unique_ptr<run::Robot> make_robot(const run::RobotSpec& spec);
 
+/// Whether `make_robot` takes this name in this build ("arm", "mjcf:anything.xml", ...).
+[[nodiscard]] bool knows_robot(const std::string& name);
+
 /// The robot names `make_robot` takes, as users write them: "hexapod", "arm", "mjcf:FILE.xml"
 /// (those this build has: no hexapod without ODE, no MJCF robots without MuJoCo).
 [[nodiscard]] std::vector<std::string> robot_names();

@@ -120,9 +120,11 @@ class Robot {
   /// @throws ite::ConfigError when the robot was built for adaptation only
   [[nodiscard]] virtual MapSettings map_settings() const = 0;
 
-  /// @throws ite::ConfigError naming `path` when `map` is not a map of this robot (another
+  /// @param where names the map at the start of the message: its path, or the flag and path
+  ///        that gave it (e.g. "--map maps/arm"; MapRun::resume gives "--resume DIR")
+  /// @throws ite::ConfigError "WHERE: ..." when `map` is not a map of this robot (another
   ///         robot, other genome or descriptor sizes, no entries)
-  virtual void check_map(const io::MapFile& map, const std::string& path) const = 0;
+  virtual void check_map(const io::MapFile& map, const std::string& where) const = 0;
 
   /// The adapters' search space on `map`: its entries with their prior mean (the map's fitness
   /// for the hexapod; −‖descriptor − target‖ for the arm).
