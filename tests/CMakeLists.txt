@@ -24,6 +24,7 @@ foreach(module qd gp adapt)
   endif()
 endforeach()
 add_subdirectory(robots/arm)  # no physics engine
+add_subdirectory(run)  # on the arm: no physics engine
 if(ITE_WITH_ODE)
   add_subdirectory(sim)
   add_subdirectory(robots)

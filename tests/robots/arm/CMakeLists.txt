@@ -1,3 +1,4 @@
-ite_add_test(NAME arm_test SOURCES arm_test.cpp evaluator_test.cpp LIBS ite::arm LABELS unit)
+ite_add_test(NAME arm_test SOURCES arm_test.cpp evaluator_test.cpp robot_test.cpp
+             LIBS ite::arm ite::robots LABELS unit)
 ite_add_test(NAME arm_integration_test SOURCES arm_map_test.cpp arm_adapt_test.cpp
              LIBS ite::arm Threads::Threads LABELS integration)

@@ -1,0 +1,175 @@
+// The arm as a run::Robot (robots/arm/robot.hpp), made through the registry.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include "ite/core/error.hpp"
+#include "ite/robots/arm/adaptation.hpp"
+#include "ite/robots/arm/robot.hpp"
+#include "ite/robots/registry.hpp"
+
+namespace ite::robots::arm {
+namespace {
+
+using testing::AllOf;
+using testing::HasSubstr;
+using testing::ThrowsMessage;
+
+run::RobotSpec arm_spec() {
+  run::RobotSpec spec;
+  spec.name = "arm";
+  return spec;
+}
+
+std::filesystem::path write_config(const std::string& name, const std::string& text) {
+  const auto path = std::filesystem::temp_directory_path()
+                    / ("ite_arm_robot_test_" + std::to_string(::getpid()) + "_" + name);
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(ArmRobotTest, TheRegistryMakesTheArmAndNamesTheRobotsItHas) {
+  EXPECT_TRUE(knows_robot("arm"));
+  EXPECT_FALSE(knows_robot("wheel"));
+  EXPECT_THAT(robot_names(), testing::Contains("arm"));
+  const auto robot = make_robot(arm_spec());
+  EXPECT_EQ(robot->name(), "arm");
+  EXPECT_EQ(robot->condition(), "intact");
+  EXPECT_EQ(robot->genome_dim(), 8U);
+  EXPECT_EQ(robot->descriptor_dim(), 2U);
+  run::RobotSpec wheel;
+  wheel.name = "wheel";
+  EXPECT_THAT([&] { (void)make_robot(wheel); },
+              ThrowsMessage<ConfigError>(AllOf(HasSubstr("--robot wheel: unknown robot"),
+                                               HasSubstr("arm"))));
+}
+
+TEST(ArmRobotTest, TheMapSettingsAreTheConfigsWithTheSpecsOverrides) {
+  run::RobotSpec spec = arm_spec();
+  spec.config = write_config("overlay.toml", "[map]\ncells_per_dim = 30\nseed = 9\n"
+                                             "evaluations = 5000\n[emitter]\neta = 4.0\n");
+  spec.seed = 11;
+  spec.evaluations = 7000;
+  spec.checkpoint_every = 2;
+  const auto robot = make_robot(spec);
+  const run::MapSettings s = robot->map_settings();
+  EXPECT_EQ(s.genome_dim, 8U);
+  EXPECT_EQ(s.descriptor_dim, 2U);
+  EXPECT_EQ(s.evaluations, 7000U);
+  EXPECT_EQ(s.checkpoint_every, 2);
+  EXPECT_EQ(s.map_elites.seed, 11U);
+  EXPECT_EQ(s.map_elites.batch_size, 400U);
+  EXPECT_EQ(s.info.robot, "arm");
+  EXPECT_EQ(s.info.seed, 11U);
+  EXPECT_EQ(s.info.evaluation.at("cells_per_dim"), "30");
+  EXPECT_EQ(std::get<qd::Grid>(s.make_cells(1)).num_cells(), 900);
+  EXPECT_EQ(robot->description(), "arm (30 x 30 cells, polynomial mutation eta 4, rate 0.125)");
+  // the resolved config records the overrides and reads back to the same settings
+  EXPECT_THAT(s.config_toml, AllOf(HasSubstr("evaluations = 7000"), HasSubstr("seed = 11"),
+                                   HasSubstr("checkpoint_every = 2")));
+  run::RobotSpec again = arm_spec();
+  again.config = write_config("resolved.toml", s.config_toml);
+  EXPECT_EQ(make_robot(again)->map_settings().config_toml, s.config_toml);
+}
+
+TEST(ArmRobotTest, FieldsThatDoNotApplyToTheArmAreRefused) {
+  run::RobotSpec spec = arm_spec();
+  spec.descriptor = "duty";
+  EXPECT_THAT([&] { (void)make_robot(spec); },
+              ThrowsMessage<ConfigError>(HasSubstr("the arm's descriptor is its end effector")));
+  spec = arm_spec();
+  spec.physics = "ode";
+  EXPECT_THAT([&] { (void)make_robot(spec); },
+              ThrowsMessage<ConfigError>(HasSubstr("physics 'ode' does not apply")));
+  spec = arm_spec();
+  spec.slope_deg = 5.0;
+  EXPECT_THROW((void)make_robot(spec), ConfigError);
+  spec = arm_spec();
+  spec.damages = {"stuck:2"};  // the map is made on the intact arm
+  EXPECT_THAT([&] { (void)make_robot(spec); }, ThrowsMessage<ConfigError>(HasSubstr("damage")));
+  spec = arm_spec();
+  spec.variant = "walk";
+  EXPECT_THAT([&] { (void)make_robot(spec); }, ThrowsMessage<ConfigError>(HasSubstr("'walk'")));
+  spec = arm_spec();
+  spec.variant = "adaptation";
+  spec.evaluations = 100;
+  EXPECT_THAT([&] { (void)make_robot(spec); },
+              ThrowsMessage<ConfigError>(HasSubstr("evaluations")));
+  spec = arm_spec();
+  spec.config = write_config("typo.toml", "[emitter]\netta = 3.0\n");
+  EXPECT_THAT([&] { (void)make_robot(spec); },
+              ThrowsMessage<ConfigError>(HasSubstr(":2: unknown key 'emitter.etta'")));
+}
+
+TEST(ArmRobotTest, TheAdaptationVariantReachesTheTargetWithTheDamagedArm) {
+  run::RobotSpec spec = arm_spec();
+  spec.variant = "adaptation";
+  spec.damages = {"stuck:3:30"};
+  spec.target = {0.1, 0.45};
+  const auto robot = make_robot(spec);
+  EXPECT_EQ(robot->condition(), "stuck:3:30");
+  EXPECT_THROW((void)robot->map_settings(), ConfigError);
+  const std::vector<double> genome{0.2, 0.9, 0.4, 0.6, 0.5, 0.1, 0.7, 0.3};
+  const qd::Evaluation e = robot->make_evaluator()->evaluate(genome);
+  // independently: the stuck joint at 30 degrees, the others at (g - 1/2) pi
+  JointAngles angles{};
+  for (int j = 0; j < kNumJoints; ++j) {
+    angles[static_cast<std::size_t>(j)] = (genome[static_cast<std::size_t>(j)] - 0.5) * std::numbers::pi;
+  }
+  angles[3] = 30.0 * std::numbers::pi / 180.0;
+  double heading = 0.0;
+  double x = 0.0;
+  double y = 0.0;
+  for (const double a : angles) {
+    heading += a;
+    x += -std::sin(heading) * kLinkLengthM;
+    y += std::cos(heading) * kLinkLengthM;
+  }
+  constexpr double kTolerance = 1e-12;
+  EXPECT_TRUE(e.valid);
+  ASSERT_EQ(e.descriptor.size(), 2U);
+  EXPECT_NEAR(e.descriptor[0], x, kTolerance);
+  EXPECT_NEAR(e.descriptor[1], y, kTolerance);
+  EXPECT_NEAR(e.fitness, -std::hypot(x - 0.1, y - 0.45), kTolerance);
+
+  // the repertoire's prior is the map's prediction, -|descriptor - target|
+  io::MapFile map;
+  map.info.robot = "arm";
+  map.genome_dim = 8;
+  map.elites.push_back(qd::Elite{.genome = genome, .fitness = -0.1, .descriptor = {0.3, 0.2}});
+  robot->check_map(map, "--map m");
+  const adapt::Repertoire repertoire = robot->repertoire(map);
+  ASSERT_EQ(repertoire.num_entries(), 1);
+  EXPECT_NEAR(repertoire.prior(0), -std::hypot(0.3 - 0.1, 0.2 - 0.45), kTolerance);
+  const run::AdaptationSettings a = robot->adaptation_settings();
+  EXPECT_EQ(a.mboa.max_trials, mboa_config().max_trials);
+  EXPECT_EQ(a.start, std::vector<double>(8, 0.5));
+}
+
+TEST(ArmRobotTest, AMapOfAnotherRobotOrWithoutEntriesIsRefused) {
+  const auto robot = make_robot(arm_spec());
+  io::MapFile map;
+  map.info.robot = "hexapod";
+  map.genome_dim = 36;
+  EXPECT_THAT([&] { robot->check_map(map, "--map h"); },
+              ThrowsMessage<ConfigError>(
+                  HasSubstr("--map h: a hexapod map with 36 parameters, expected an arm map")));
+  map.info.robot = "arm";
+  map.genome_dim = 8;
+  EXPECT_THAT([&] { robot->check_map(map, "--map a"); },
+              ThrowsMessage<ConfigError>(HasSubstr("--map a: the map has no entries")));
+  // the map variant has no target, so no repertoire
+  EXPECT_THROW((void)robot->repertoire(map), ConfigError);
+  run::RobotSpec far = arm_spec();
+  far.variant = "adaptation";
+  far.target = {0.7, 0.0};  // beyond the arm's 0.62 m
+  EXPECT_THAT([&] { (void)make_robot(far); }, ThrowsMessage<ConfigError>(HasSubstr("--target")));
+}
+
+}  // namespace
+}  // namespace ite::robots::arm
