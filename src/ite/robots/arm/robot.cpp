@@ -188,9 +188,8 @@ run::AdaptationSettings ArmRobot::adaptation_settings() const {
   run::AdaptationSettings s;
   s.mboa = mboa_config();
   s.bo_params = bo_config();
-  s.start.assign(static_cast<std::size_t>(kNumJoints), 0.5);
-  s.default_noise = "none";
-  s.performance_unit = "m";
+  s.start.assign(static_cast<std::size_t>(kNumJoints), 0.5);  // the straight arm
+  // the defaults: no observation noise, performance in m
   return s;
 }
 
