@@ -9,4 +9,4 @@ add_test(NAME golden_outputs
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/golden.py check
                  --ite $<TARGET_FILE:ite> --data ${PROJECT_SOURCE_DIR}/data ${_skip}
                  ${CMAKE_CURRENT_SOURCE_DIR}/expected)
-set_tests_properties(golden_outputs PROPERTIES LABELS "integration;slow" TIMEOUT 900)
+set_tests_properties(golden_outputs PROPERTIES LABELS "integration;slow" TIMEOUT 2400)

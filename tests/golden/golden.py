@@ -34,7 +34,7 @@ def cases(data: Path):
     """(name, argv after `ite`, stdin text or None, keep stderr, files to keep)."""
     hexmap = str(data / "maps" / "hexapod_duty")
     armmap = str(data / "maps" / "arm")
-    quad = str(Path(__file__).resolve().parents[2] / "examples" / "quadruped.xml")
+    quad = str(SOURCE_DIR / "examples" / "quadruped.xml")
     quadmap = str(data / "maps" / "quadruped_duty")
     out = []
     # map runs: the arm (no physics), the hexapod (the paper's settings and an emitter mix), MJCF
@@ -129,12 +129,20 @@ def normalise_json_lines(text: str) -> str:
     return "\n".join(out) + ("\n" if text.endswith("\n") else "")
 
 
-def normalise_file(path: Path, tmp: Path) -> bytes:
+SOURCE_DIR = Path(__file__).resolve().parents[2]
+
+
+def placeholders(text: str, tmp: Path, data: Path) -> str:
+    """The run's folder, the data folder and the source tree as {tmp}, {data}, {src}."""
+    return (text.replace(str(tmp), "{tmp}").replace(str(data), "{data}")
+            .replace(str(SOURCE_DIR), "{src}"))
+
+
+def normalise_file(path: Path, tmp: Path, data: Path) -> bytes:
     name = path.name
     if name.endswith(".bin"):
         return path.read_bytes()
-    text = path.read_text()
-    text = text.replace(str(tmp), "{tmp}")
+    text = placeholders(path.read_text(), tmp, data)
     if name.endswith(".csv"):
         return normalise_csv(text).encode()
     if name.endswith(".json"):
@@ -158,18 +166,18 @@ def run_case(ite: str, case, data: Path) -> dict:
         p = subprocess.run(args, input=stdin, capture_output=True, text=True, env=env,
                            timeout=900)
         result = {"exit_code": str(p.returncode).encode(),
-                  "stdout": normalise_json_lines(p.stdout.replace(str(tmp), "{tmp}")).encode()}
+                  "stdout": normalise_json_lines(placeholders(p.stdout, tmp, data)).encode()}
         if keep_stderr or p.returncode != 0:
-            result["stderr"] = p.stderr.replace(str(tmp), "{tmp}").encode()
+            result["stderr"] = placeholders(p.stderr, tmp, data).encode()
         for f in files:
             path = tmp / f
             if path.is_dir():
                 for sub in sorted(path.rglob("*")):
                     if sub.is_file() and sub.suffix in {".csv", ".json", ".toml", ".bin"} \
                             and not sub.name.startswith("."):
-                        result[str(sub.relative_to(tmp))] = normalise_file(sub, tmp)
+                        result[str(sub.relative_to(tmp))] = normalise_file(sub, tmp, data)
             elif path.is_file():
-                result[f] = normalise_file(path, tmp)
+                result[f] = normalise_file(path, tmp, data)
             else:
                 result[f] = b"<missing>"
         return result
