@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <sstream>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -10,6 +11,7 @@
 
 #include "ite/core/error.hpp"
 #include "ite/robots/arm/adaptation.hpp"
+#include "ite/robots/arm/map_config.hpp"
 #include "ite/robots/arm/robot.hpp"
 #include "ite/robots/registry.hpp"
 
@@ -104,6 +106,38 @@ TEST(ArmRobotTest, FieldsThatDoNotApplyToTheArmAreRefused) {
   spec.config = write_config("typo.toml", "[emitter]\netta = 3.0\n");
   EXPECT_THAT([&] { (void)make_robot(spec); },
               ThrowsMessage<ConfigError>(HasSubstr(":2: unknown key 'emitter.etta'")));
+}
+
+// the config's one field list (io/toml_config): the config.toml ite map wrote before the move
+// (tests/golden) reads back and is written again byte for byte; messages carry the line
+TEST(ArmMapConfigTest, TheResolvedConfigOfBeforeTheMoveIsWrittenTheSame) {
+  std::ifstream in(std::filesystem::path(ITE_TEST_DATA_DIR) / ".." / "golden" / "expected"
+                   / "map_arm" / "run" / "config.toml.out");
+  std::stringstream text;
+  text << in.rdbuf();
+  ASSERT_FALSE(text.str().empty());
+  ArmMapConfig c;
+  load_arm_map_config(write_config("golden.toml", text.str()), c);
+  EXPECT_EQ(c.evaluations, 3000U);
+  EXPECT_EQ(c.checkpoint_every, 3);
+  EXPECT_EQ(c.to_toml(), text.str());
+  ArmMapConfig d;
+  load_arm_map_config(write_config("defaults.toml", ArmMapConfig{}.to_toml()), d);
+  EXPECT_EQ(d.to_toml(), ArmMapConfig{}.to_toml());
+  EXPECT_THAT([] {
+    ArmMapConfig e;
+    load_arm_map_config(write_config("hexapod.toml", "[map]\nrobot = 'hexapod'\n"), e);
+  }, ThrowsMessage<ConfigError>(HasSubstr(":2: map.robot = 'hexapod', expected 'arm' (this is "
+                                          "ite map --robot arm)")));
+  EXPECT_THAT([] {
+    ArmMapConfig e;
+    load_arm_map_config(write_config("seed.toml", "[map]\n\nseed = -1\n"), e);
+  }, ThrowsMessage<ConfigError>(HasSubstr(":3: map.seed = -1, expected an integer in "
+                                          "0..9223372036854775807")));
+  EXPECT_THAT([] {
+    ArmMapConfig e;
+    load_arm_map_config(write_config("every.toml", "[map]\ncheckpoint_every = 0\n"), e);
+  }, ThrowsMessage<ConfigError>(HasSubstr("map.checkpoint_every = 0, expected an integer >= 1")));
 }
 
 TEST(ArmRobotTest, TheAdaptationVariantReachesTheTargetWithTheDamagedArm) {

@@ -1,6 +1,5 @@
 # the planar arm: closed-form kinematics, no physics engine (builds in the core preset too)
-find_package(tomlplusplus REQUIRED)
 add_library(ite_arm arm.cpp evaluator.cpp adaptation.cpp map_config.cpp robot.cpp)
 add_library(ite::arm ALIAS ite_arm)
 target_link_libraries(ite_arm PUBLIC ite::core ite::qd ite::adapt ite::io ite::run
-                      PRIVATE ite_warnings fmt::fmt tomlplusplus::tomlplusplus)
+                      PRIVATE ite_warnings fmt::fmt)
