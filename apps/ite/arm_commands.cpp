@@ -26,6 +26,7 @@
 #include "ite/adapt/mboa.hpp"
 #include "ite/core/atomic_file.hpp"
 #include "ite/core/error.hpp"
+#include "ite/core/genome_text.hpp"
 #include "ite/core/parallel.hpp"
 #include "ite/core/rng.hpp"
 #include "ite/core/version.hpp"
@@ -39,22 +40,10 @@ namespace {
 
 namespace arm = ite::robots::arm;
 
-std::vector<double> parse_numbers(const std::string& text, const std::string& where) {
-  const std::vector<double> out = parse_number_list(
-      text, where, /*commas=*/true, [](double) { return true; }, "a number");
-  if (out.size() != static_cast<std::size_t>(arm::kNumJoints)) {
-    throw ConfigError(
-        fmt::format("{}: {} numbers, expected 8 joint commands in [0, 1] (the "
-                    "genome: angle = (g - 0.5) pi)",
-                    where, out.size()));
-  }
-  for (std::size_t j = 0; j < out.size(); ++j) {
-    if (!(out[j] >= 0.0 && out[j] <= 1.0)) {
-      throw ConfigError(fmt::format("{}: value {} = {}, expected in [0, 1]", where, j, out[j]));
-    }
-  }
-  return out;
-}
+/// the arm's genome text (--params, --params-file): the reader of every robot (core/genome_text)
+const GenomeText kArmGenome{
+    .genome_dim = arm::kNumJoints,
+    .what = "joint commands in [0, 1] (the genome: angle = (g - 0.5) pi)"};
 
 }  // namespace
 
@@ -83,25 +72,11 @@ void run_arm_eval(const ArmEvalOptions& opt) {
   const arm::Damage damage = arm::parse_damages(opt.damages);
   std::vector<std::vector<double>> genomes;
   if (!opt.params.empty()) {
-    genomes.push_back(parse_numbers(opt.params, "--params"));
+    genomes.push_back(parse_genome_text(opt.params, "--params", kArmGenome));
   }
   if (!opt.params_file.empty()) {
-    std::ifstream in(opt.params_file);
-    if (!in) {
-      throw IoError(fmt::format("--params-file {}: cannot open", opt.params_file));
-    }
-    std::string line;
-    int number = 0;
-    while (std::getline(in, line)) {
-      ++number;
-      const std::size_t hash = line.find('#');
-      if (hash != std::string::npos) {
-        line.resize(hash);
-      }
-      if (line.find_first_not_of(" \t\r") == std::string::npos) {
-        continue;
-      }
-      genomes.push_back(parse_numbers(line, fmt::format("{}:{}", opt.params_file, number)));
+    for (GenomeLine& g : read_genome_file(opt.params_file, kArmGenome)) {
+      genomes.push_back(std::move(g.genome));
     }
   }
   if (genomes.empty()) {

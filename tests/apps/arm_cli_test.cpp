@@ -63,7 +63,7 @@ TEST(ArmCliTest, EvalReportsTheHandComputedPose) {
 TEST(ArmCliTest, BadInputNamesTheFlagValueAndExpectation) {
   CliRun r = run_cli("eval --robot arm --params '0.5 0.5' --quiet");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_THAT(r.err, HasSubstr("--params: 2 numbers, expected 8 joint commands"));
+  EXPECT_THAT(r.err, HasSubstr("--params: found 2 numbers, expected 8 joint commands"));
   r = run_cli("eval --robot arm --damage stuck:9 --params '0.5 0.5 0.5 0.5 0.5 0.5 0.5 0.5'");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("--damage 'stuck:9': joint '9' is not in 0..7"));
