@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <optional>
 #include <string_view>
 #include <utility>
 
@@ -14,6 +15,7 @@
 #include "ite/core/error.hpp"
 #include "ite/core/file_lock.hpp"
 #include "ite/core/parallel.hpp"
+#include "ite/io/csv.hpp"
 
 namespace ite::run {
 
@@ -41,33 +43,38 @@ double process_cpu_s() {
   return seconds(u.ru_utime) + seconds(u.ru_stime);
 }
 
-/// The stats rows of a run directory up to (and including) `generations`, with the wall and CPU
-/// time of the last one. Runs written before the cpu_s column get an empty cpu_s (and count CPU
-/// time from 0 on resume).
+/// The stats rows of a run directory up to (and including) `generations` (io::CsvTable: the
+/// columns by name), with the wall and CPU time of the last one. Runs written before the cpu_s
+/// column get an empty cpu_s (and count CPU time from 0 on resume, as do rows whose cpu_s is
+/// empty). No stats.csv (or an empty one): no rows.
 std::vector<std::string> read_stats_rows(const std::filesystem::path& path,
                                          std::uint64_t generations,
                                          double& elapsed_s,
                                          double& cpu_s) {
   std::vector<std::string> rows;
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);  // the header
-  const bool has_cpu = line.size() >= 6 && line.substr(line.size() - 6) == ",cpu_s";
-  while (rows.size() < generations && std::getline(in, line) && !line.empty()) {
-    const auto last = line.rfind(',');
-    const auto before = has_cpu && last != std::string::npos ? line.rfind(',', last - 1) : last;
-    try {
-      if (has_cpu) {
-        elapsed_s = std::stod(line.substr(before + 1, last - before - 1));
-        cpu_s = std::stod(line.substr(last + 1));
-      } else {
-        elapsed_s = std::stod(line.substr(last + 1));
-      }
-    } catch (const std::exception&) {
-      throw IoError(fmt::format("{}: row {}: '{}' does not end with {}", path.string(),
-                                rows.size() + 2, line, has_cpu ? "elapsed_s,cpu_s" : "elapsed_s"));
+  std::error_code ec;
+  if (std::filesystem::file_size(path, ec) == 0 || ec) {
+    return rows;
+  }
+  const io::CsvTable csv = io::CsvTable::read_file(path, "the stats.csv of `ite map`");
+  const std::size_t c_wall = csv.column("elapsed_s");
+  const std::optional<std::size_t> c_cpu = csv.find("cpu_s");
+  for (const io::CsvRecord& r : csv.records()) {
+    if (rows.size() >= generations) {
+      break;
     }
-    rows.push_back(has_cpu ? line + "\n" : line + ",\n");
+    elapsed_s = r.number(c_wall);
+    if (c_cpu && !r.field(*c_cpu).empty()) {
+      cpu_s = r.number(*c_cpu);
+    }
+    std::vector<std::string> fields;
+    for (std::size_t k = 0; k < r.size(); ++k) {
+      fields.push_back(r.field(k));
+    }
+    if (!c_cpu) {
+      fields.emplace_back();  // the cpu_s column, empty
+    }
+    rows.push_back(io::csv_record(fields));
   }
   return rows;
 }
