@@ -92,6 +92,10 @@ class Adapter {
 
   /// @returns the number of observed trials
   [[nodiscard]] virtual int num_trials() const = 0;
+
+  /// @returns the trial budget: `propose()` refuses once `num_trials()` reaches it (max_trials;
+  ///          RandomSearch: at most the number of entries). A stop rule may end earlier.
+  [[nodiscard]] virtual int budget() const = 0;
 };
 
 }  // namespace ite::adapt

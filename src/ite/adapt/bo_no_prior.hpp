@@ -50,6 +50,8 @@ class BoNoPrior final : public Adapter {
 
   [[nodiscard]] int num_trials() const override { return mboa_.num_trials(); }
 
+  [[nodiscard]] int budget() const override { return mboa_.config().max_trials; }
+
   /// @returns the constant prior mean in use
   [[nodiscard]] double prior_mean() const { return flat_->prior(0); }
 

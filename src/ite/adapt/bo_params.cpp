@@ -57,6 +57,9 @@ void BoParamsConfig::validate() const {
   }
   check_int("refine_num_steps", refine_num_steps, 0);
   check_int("refine_max_sweeps", refine_max_sweeps, 1);
+  if (stop_value && !std::isfinite(*stop_value)) {
+    config_error("stop_value", format_number(*stop_value), "a finite value");
+  }
 }
 
 BoParams::BoParams(const BoParamsConfig& config, Rng rng, std::optional<std::vector<double>> start)
@@ -158,15 +161,18 @@ void BoParams::observe(double value) {
   gp_.add_sample(x, value, config_.prior_mean);
   detail::append_trial(result_, std::move(*pending_), value,
                        std::numeric_limits<double>::quiet_NaN(),
-                       std::numeric_limits<double>::quiet_NaN());
+                       config_.stop_value ? *config_.stop_value
+                                          : std::numeric_limits<double>::quiet_NaN());
   pending_.reset();
-  if (should_stop()) {
+  if (config_.stop_value && result_.best().observed >= *config_.stop_value) {
+    result_.stop_reason = StopReason::kCriterionMet;
+  } else if (num_trials() >= config_.max_trials) {
     result_.stop_reason = StopReason::kBudgetExhausted;
   }
 }
 
 bool BoParams::should_stop() const {
-  return num_trials() >= config_.max_trials;
+  return result_.stop_reason != StopReason::kRunning;
 }
 
 }  // namespace ite::adapt

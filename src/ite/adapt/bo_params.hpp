@@ -35,6 +35,10 @@ struct BoParamsConfig {
   double refine_initial_step{0.05};  ///< first coordinate step of the refinement; in (0, 1]
   int refine_num_steps{3};    ///< step sizes tried: initial, /2, /4, ...; ≥ 0 (0: no refinement)
   int refine_max_sweeps{20};  ///< moves per step size at most; ≥ 1
+  /// When set, a stop rule (as `MboaConfig::stop_value`): stop once best observed ≥ this value
+  /// (performance units; finite). Unset (the default, the paper's knock-out): a fixed budget.
+  /// The arm uses −0.05: within 5 cm of the target (docs/arm.md).
+  std::optional<double> stop_value{};
 
   /// @throws ite::ConfigError naming the field, its value and the expectation
   void validate() const;
@@ -54,8 +58,11 @@ struct BoParamsConfig {
 ///     strictly (at most refine_max_sweeps moves), then halve h; refine_num_steps step sizes.
 /// Before the first observation the UCB is flat, so the first trial is the first uniform
 /// candidate (or `start` when given). Proposals are always in [0, 1]^D. Fixed budget: runs
-/// max_trials trials, no early stop. `entry_index`/`cell_index` are kNoEntry, `descriptor` is
-/// empty, `prior` is prior_mean; the trace's max_mean and stop_threshold are NaN.
+/// max_trials trials, no early stop (unless `stop_value` is set: then it stops once best
+/// observed ≥ stop_value, the trace's stop_threshold is stop_value, and `propose()` may still be
+/// called until max_trials, as M-BOA's). `entry_index`/`cell_index` are kNoEntry, `descriptor`
+/// is empty, `prior` is prior_mean; the trace's max_mean (and without stop_value its
+/// stop_threshold) are NaN.
 class BoParams final : public Adapter {
  public:
   /// @param config validated here
@@ -71,12 +78,14 @@ class BoParams final : public Adapter {
 
   void observe(double value) override;
 
-  /// @returns true after max_trials trials
+  /// @returns true after max_trials trials, or once best observed ≥ stop_value (when set)
   [[nodiscard]] bool should_stop() const override;
 
   [[nodiscard]] const AdaptationResult& result() const override { return result_; }
 
   [[nodiscard]] int num_trials() const override { return static_cast<int>(result_.trace.size()); }
+
+  [[nodiscard]] int budget() const override { return config_.max_trials; }
 
   [[nodiscard]] const gp::GaussianProcess& gp() const { return gp_; }
 

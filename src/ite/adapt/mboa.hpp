@@ -167,6 +167,8 @@ class Mboa final : public Adapter {
 
   [[nodiscard]] int num_trials() const override { return static_cast<int>(result_.trace.size()); }
 
+  [[nodiscard]] int budget() const override { return config_.max_trials; }
+
   /// @returns the state to save for resuming (config, repertoire identity, observations)
   [[nodiscard]] MboaState state() const;
 

@@ -53,6 +53,8 @@ class PolicyGradient final : public Adapter {
 
   [[nodiscard]] int num_trials() const override { return static_cast<int>(result_.trace.size()); }
 
+  [[nodiscard]] int budget() const override { return config_.max_trials; }
+
   /// @returns the current policy π (after the completed iterations)
   [[nodiscard]] const std::vector<double>& policy() const { return policy_; }
 

@@ -47,7 +47,7 @@ class RandomSearch final : public Adapter {
   [[nodiscard]] int num_trials() const override { return static_cast<int>(result_.trace.size()); }
 
   /// @returns min(max_trials, num_entries), the number of trials it runs
-  [[nodiscard]] int budget() const;
+  [[nodiscard]] int budget() const override;
 
  private:
   const Repertoire* repertoire_;
