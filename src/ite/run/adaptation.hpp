@@ -32,19 +32,30 @@ enum class Method { kIte, kRandom, kBoNoPrior, kBoParams, kPolicyGradient };
 [[nodiscard]] Method parse_method(const std::string& text, const std::string& where = "--method");
 
 /// The adapter of `method` with a budget of `max_trials`, the robot's settings (`settings`, from
-/// `Robot::adaptation_settings()`), its randomness seeded from `seed`.
-/// @param repertoire the map's entries (ite, random, bo-noprior); bo-params and policy-gradient
-///        search the controller space [0, 1]^genome_dim instead
+/// `Robot::adaptation_settings()`; their own `max_trials` are replaced), its randomness (random,
+/// bo-noprior, bo-params, policy-gradient) from the stream `Rng::derive(seed, 1)`.
+/// ite and bo-noprior use `settings.mboa`, bo-params `settings.bo_params`, policy-gradient
+/// `settings.policy_gradient`, starting from `settings.start` or, when it is empty, from the
+/// repertoire's entry with the highest prior (the map's best; the first one on ties).
+/// @param repertoire the map's entries (ite, random, bo-noprior; and policy-gradient's start);
+///        bo-params and policy-gradient search the controller space [0, 1]^genome_dim instead.
+///        Borrowed: it must outlive the adapter.
+/// @param max_trials the budget, >= 1
+/// @throws ite::ConfigError when a setting is invalid (naming it)
 [[nodiscard]] std::unique_ptr<adapt::Adapter> make_adapter(Method method,
                                                            const adapt::Repertoire& repertoire,
                                                            int max_trials, std::uint64_t seed,
                                                            const AdaptationSettings& settings);
 
 /// One trial on the robot: the controller's measured performance (`fitness`; meaningful when
-/// `valid`) and its measured behaviour (`descriptor`). An invalid trial is observed as 0.
-using TrialFn = std::function<qd::Evaluation(std::span<const double> genome)>;
+/// `valid`) and its measured behaviour (`descriptor`, may be empty). An invalid trial is
+/// observed as 0. The trial gets the whole proposal (the controller `genome`, and what the
+/// adapter predicts of it, which a physical robot's driver may show); it may throw to end the
+/// adaptation (e.g. the driver hung up).
+using TrialFn = std::function<qd::Evaluation(const adapt::Proposal& proposal)>;
 
-/// The observation model: what the adapter is told, given what was measured.
+/// The observation model: what the adapter is told, given what was measured (0 for an invalid
+/// trial). Called once per trial, in trial order.
 using NoiseFn = std::function<double(double measured)>;
 
 /// One trial as the loop ran it.
@@ -56,7 +67,8 @@ struct TrialRecord {
 };
 
 struct AdaptationOptions {
-  /// stop at this many trials in all (0: the adapter's own budget)
+  /// stop at this many trials in all, those of a restored adapter included (0: the adapter's
+  /// budget; more than the budget: the budget)
   int max_trials{0};
   /// false: run the whole budget even when the adapter's stop rule is met (the experiments'
   /// fixed-budget curves)
@@ -70,17 +82,24 @@ struct AdaptationOptions {
 
 struct AdaptationRun {
   std::vector<TrialRecord> trials;  ///< the trials this call ran, in order
+  /// the adapter's `result().stop_reason` at the end: kCriterionMet, kBudgetExhausted, or
+  /// kRunning when `max_trials` or `stop` ended it first (with use_stop_rule = false the
+  /// criterion may be met at the end of the whole budget)
   adapt::StopReason stop_reason{adapt::StopReason::kRunning};
-  bool interrupted{false};          ///< `options.stop` ended it
+  bool interrupted{false};          ///< `options.stop` ended it before a proposal
 };
 
-/// Runs `adapter` on `trial` until its stop rule (when `use_stop_rule`), its budget, or
-/// `max_trials`. A restored adapter (a resumed session) continues where it was.
-/// @throws what `trial` throws, after the trials before it were passed to `on_trial`
+/// Runs `adapter` on `trial`: propose → trial → measured (0 when invalid) → noise → observe →
+/// on_trial, until its stop rule (when `use_stop_rule`), its budget, or `max_trials`, checking
+/// `stop` before each proposal. A restored adapter (a resumed session) continues where it was.
+/// @throws std::invalid_argument when the adapter has a proposal waiting for its observation
+/// @throws what `trial`, `noise`, `on_trial` or the adapter throw (an observed value that is not
+///         finite: std::invalid_argument), after the trials before it were passed to `on_trial`
 AdaptationRun run_adaptation(adapt::Adapter& adapter, const TrialFn& trial,
                              const AdaptationOptions& options = {});
 
-/// The trial of a robot's evaluator (one evaluator, used on the caller's thread).
+/// The trial of a robot's evaluator (one evaluator, made now, used on the caller's thread): its
+/// `evaluate(proposal.genome)`. The robot must outlive the function (and its copies).
 [[nodiscard]] TrialFn robot_trial(const Robot& robot);
 
 }  // namespace ite::run
