@@ -55,6 +55,36 @@ TEST(ArmAdaptTest, DamagedArmReachesTheTargetWithinTheBudgetAndStops) {
   EXPECT_EQ(mboa.result().best_trial_index, mboa.num_trials() - 1);
 }
 
+// with the stop rule (as `ite adapt --robot arm`) both methods end at their first trial within
+// 5 cm; without it (the experiment) they run the whole budget, and the trials they share agree
+TEST(ArmAdaptTest, WithTheStopRuleBothMethodsEndAtTheirFirstTrialWithinFiveCentimetres) {
+  const std::vector<qd::Elite>& elites = test::shared_elites();
+  const Damage damage = parse_damages({"offset:3"});
+  const Point target = experiment_target(damage, 11);
+  const adapt::Repertoire repertoire = target_repertoire(elites, target);
+  for (const Method method : {Method::kIte, Method::kBo}) {
+    SCOPED_TRACE(method_name(method));
+    const RunResult whole = run_adaptation(method, &repertoire, damage, target, 5, 60);
+    ASSERT_EQ(whole.run.trials.size(), 60U);
+    ASSERT_GT(whole.trials_to_success, 0);
+    run::AdaptationOptions options;
+    options.use_stop_rule = true;
+    const RunResult stopped = run_adaptation(method, &repertoire, damage, target, 5, 60, options);
+    EXPECT_EQ(stopped.run.stop_reason, adapt::StopReason::kCriterionMet);
+    ASSERT_EQ(stopped.run.trials.size(), static_cast<std::size_t>(whole.trials_to_success));
+    EXPECT_EQ(stopped.trials_to_success, whole.trials_to_success);
+    for (std::size_t k = 0; k < stopped.run.trials.size(); ++k) {
+      const run::TrialRecord& r = stopped.run.trials[k];
+      EXPECT_EQ(r.trial.proposal.genome, whole.run.trials[k].trial.proposal.genome);
+      // the trial's behaviour is the damaged arm's end effector, its performance -distance
+      const Point tip = end_effector(damage.apply(angles_of_genome(r.trial.proposal.genome)));
+      EXPECT_EQ(r.behaviour, (std::vector<double>{tip.x_m, tip.y_m}));
+      EXPECT_EQ(r.measured, reach_performance(r.trial.proposal.genome, damage, target));
+      EXPECT_EQ(r.trial.stop_met, k + 1 == stopped.run.trials.size());
+    }
+  }
+}
+
 TEST(ArmAdaptTest, IteNeedsFewerTrialsThanPlainBoOnThePapersConditions) {
   const std::vector<qd::Elite>& elites = test::shared_elites();
   constexpr int kReplicates = 4;

@@ -109,6 +109,9 @@ TEST(ArmAdaptationTest, ConfigsAreTheArmsParameters) {
   EXPECT_EQ(b.genome_dim, 8);
   EXPECT_EQ(b.max_trials, 12);
   EXPECT_EQ(b.ucb_kappa, 0.3);
+  // the same stop rule as M-BOA's: within 5 cm (ite adapt --robot arm --method bo stops there)
+  ASSERT_TRUE(b.stop_value.has_value());
+  EXPECT_EQ(*b.stop_value, -0.05);
 }
 
 }  // namespace

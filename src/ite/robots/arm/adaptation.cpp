@@ -30,6 +30,7 @@ adapt::BoParamsConfig bo_config(int max_trials) {
   c.noise_variance = 0.03;
   c.kernel = gp::Matern52{.length_scale = 0.2, .signal_variance = 1.0};
   c.prior_mean = -0.3;
+  c.stop_value = -kSuccessDistanceM;
   return c;
 }
 
@@ -68,29 +69,45 @@ std::string method_name(Method method) {
   return method == Method::kIte ? "ite" : "bo";
 }
 
-RunResult run_adaptation(Method method,
-                         const adapt::Repertoire* repertoire,
-                         const Damage& damage,
-                         const Point& target,
-                         std::uint64_t seed,
-                         int max_trials) {
-  std::unique_ptr<adapt::Adapter> adapter;
+run::TrialFn reach_trial(const Damage& damage, const Point& target) {
+  return [damage, target](const adapt::Proposal& p) {
+    const Point tip = end_effector(damage.apply(angles_of_genome(p.genome)));
+    return qd::Evaluation{.fitness = -distance(tip, target),
+                          .descriptor = {tip.x_m, tip.y_m},
+                          .valid = true,
+                          .reason = {}};
+  };
+}
+
+std::unique_ptr<adapt::Adapter> make_adapter(Method method, const adapt::Repertoire* repertoire,
+                                             std::uint64_t seed, int max_trials) {
   if (method == Method::kIte) {
     ITE_CHECK(repertoire != nullptr, "arm::run_adaptation: IT&E needs a repertoire (the map)");
-    adapter = std::make_unique<adapt::Mboa>(*repertoire, mboa_config(max_trials));
-  } else {
-    adapter = std::make_unique<adapt::BoParams>(bo_config(max_trials), Rng::derive(seed, 1));
+    run::AdaptationSettings settings;
+    settings.mboa = mboa_config(max_trials);
+    return run::make_adapter(run::Method::kIte, *repertoire, max_trials, seed, settings);
   }
+  // BO searches the joint space, without the map (the stream as run::make_adapter's)
+  return std::make_unique<adapt::BoParams>(bo_config(max_trials), Rng::derive(seed, 1));
+}
+
+run::AdaptationOptions fixed_budget() {
+  run::AdaptationOptions options;
+  options.use_stop_rule = false;
+  return options;
+}
+
+RunResult run_adaptation(Method method, const adapt::Repertoire* repertoire, const Damage& damage,
+                         const Point& target, std::uint64_t seed, int max_trials,
+                         const run::AdaptationOptions& options) {
+  const std::unique_ptr<adapt::Adapter> adapter =
+      make_adapter(method, repertoire, seed, max_trials);
   RunResult result;
-  double best = std::numeric_limits<double>::infinity();
-  for (int k = 1; k <= max_trials; ++k) {
-    const adapt::Proposal p = adapter->propose();
-    const double performance = reach_performance(p.genome, damage, target);
-    adapter->observe(performance);
-    best = std::min(best, -performance);
-    result.best_distance_m.push_back(best);
-    if (result.trials_to_success == 0 && best <= kSuccessDistanceM) {
-      result.trials_to_success = k;
+  result.run = run::run_adaptation(*adapter, reach_trial(damage, target), options);
+  for (const run::TrialRecord& r : result.run.trials) {
+    result.best_distance_m.push_back(-r.trial.best_observed);
+    if (result.trials_to_success == 0 && -r.trial.best_observed <= kSuccessDistanceM) {
+      result.trials_to_success = static_cast<int>(result.best_distance_m.size());
     }
   }
   return result;

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -10,6 +11,7 @@
 #include "ite/adapt/repertoire.hpp"
 #include "ite/qd/archive.hpp"
 #include "ite/robots/arm/arm.hpp"
+#include "ite/run/adaptation.hpp"
 
 namespace ite::robots::arm {
 
@@ -26,7 +28,8 @@ inline constexpr int kDefaultMaxTrials = 30;
 
 /// Plain Bayesian optimisation in the 8-D joint space (the experiment's baseline): adapt::BoParams
 /// (GP-UCB, constant prior mean, no map) with the arm's κ = 0.3 and σ_n² = 0.03, a Matérn 5/2 with
-/// ℓ = 0.2 in genome units (an 18-degree change of one joint) and prior mean −0.3 m (docs/arm.md).
+/// ℓ = 0.2 in genome units (an 18-degree change of one joint) and prior mean −0.3 m (docs/arm.md),
+/// and M-BOA's stop rule: best observed ≥ −0.05 (within 5 cm).
 /// @param max_trials the budget, >= 1
 [[nodiscard]] adapt::BoParamsConfig bo_config(int max_trials = kDefaultMaxTrials);
 
@@ -54,26 +57,46 @@ enum class Method {
 /// @returns "ite" or "bo"
 [[nodiscard]] std::string method_name(Method method);
 
-/// One adaptation run, for the experiment.
+/// The trial of the damaged arm reaching `target` (the adaptation's trial): fitness =
+/// `reach_performance` (−distance to the target, m), descriptor = the end effector (x, y) in m,
+/// always valid.
+[[nodiscard]] run::TrialFn reach_trial(const Damage& damage, const Point& target);
+
+/// The adapter of `method` with the arm's settings (`mboa_config`, `bo_config`; both stop
+/// within 5 cm when their stop rule is used).
+/// @param repertoire kIte needs it (built for the target); kBo ignores it
+/// @param seed the BO inner optimiser's stream (as `run::make_adapter`; M-BOA is deterministic)
+/// @throws std::invalid_argument when kIte is given no repertoire
+[[nodiscard]] std::unique_ptr<adapt::Adapter> make_adapter(Method method,
+                                                           const adapt::Repertoire* repertoire,
+                                                           std::uint64_t seed, int max_trials);
+
+/// One adaptation run.
 struct RunResult {
   /// the first trial (1-based) that ended within 5 cm of the target; 0 when none did
   int trials_to_success{0};
   /// the best distance to the target after every trial, in m (size = trials run)
   std::vector<double> best_distance_m;
+  /// the trials as run::run_adaptation ran them (behaviour: the end effector), and why it ended
+  run::AdaptationRun run;
 };
 
-/// Runs one adaptation of the damaged arm to `target` for exactly `max_trials` trials (no early
-/// stop, so that the accuracy after the whole budget can be compared; IT&E's own stop rule would
-/// end at `trials_to_success`). Deterministic given the arguments.
+/// The experiment's options: the whole budget, no stop rule, no noise.
+[[nodiscard]] run::AdaptationOptions fixed_budget();
+
+/// Runs one adaptation of the damaged arm to `target` through run::run_adaptation. By default
+/// for exactly `max_trials` trials (no early stop, so that the accuracy after the whole budget
+/// can be compared, as the experiment does); with `options.use_stop_rule` both methods stop
+/// within 5 cm (at `trials_to_success`), as `ite adapt --robot arm` does. Deterministic given
+/// the arguments.
 /// @param method kIte needs `repertoire` (built for this target); kBo ignores it
 /// @param seed the BO inner optimiser's stream (M-BOA is deterministic)
+/// @param options on_trial, stop flag, ... (noise is the caller's: none by default)
 /// @throws std::invalid_argument when kIte is given no repertoire
-[[nodiscard]] RunResult run_adaptation(Method method,
-                                       const adapt::Repertoire* repertoire,
-                                       const Damage& damage,
-                                       const Point& target,
-                                       std::uint64_t seed,
-                                       int max_trials = kDefaultMaxTrials);
+[[nodiscard]] RunResult run_adaptation(
+    Method method, const adapt::Repertoire* repertoire, const Damage& damage, const Point& target,
+    std::uint64_t seed, int max_trials = kDefaultMaxTrials,
+    const run::AdaptationOptions& options = fixed_budget());
 
 /// The experiment's target for one (condition, replicate): the end effector of the damaged arm
 /// under a random controller (drawn from `seed`), redrawn until it lies between 0.3 and 0.55 m
