@@ -37,6 +37,7 @@
 #include "ite/robots/hexapod/damage.hpp"
 #include "ite/robots/hexapod/evaluator.hpp"
 #include "ite/robots/hexapod/model.hpp"
+#include "ite/run/adaptation.hpp"
 
 namespace ite::app {
 
@@ -69,8 +70,48 @@ struct AdaptOptions {
 
 std::string fmt_num(double x) { return std::isfinite(x) ? fmt::format("{:.3f}", x) : "-"; }
 
-/// A physical robot: proposals go to the robot's driver as JSON lines on stdout, its measurements
-/// come back on stdin (docs/robot_protocol.md). The session is saved after every trial.
+/// One trial of a physical robot: the proposal goes to its driver as a JSON line on stdout, its
+/// measurement comes back on stdin (docs/robot_protocol.md); a retry asks again.
+run::TrialFn ask_driver(const adapt::Adapter& adapter, const bool& logged, const std::string& log,
+                        bool quiet) {
+  return [&adapter, &logged, log, quiet](const adapt::Proposal& p) {
+    const int trial = adapter.num_trials() + 1;
+    nlohmann::ordered_json request;
+    request["trial"] = trial;
+    request["params"] = p.genome;
+    request["descriptor"] = p.descriptor;
+    request["predicted"] = p.mean;
+    request["stddev"] = p.stddev;
+    request["cell"] = p.cell_index;
+    // the truth about the log: it holds the session once a trial was answered (or on resume)
+    const std::string saved =
+        logged
+            ? fmt::format("; the session is saved in {}: continue with --resume {}", log, log)
+            : std::string("; no trial was answered, so nothing was saved: start the session "
+                          "again");
+    std::string line;
+    while (true) {
+      fmt::print("{}\n", request.dump());
+      std::fflush(stdout);
+      if (!std::getline(std::cin, line)) {
+        throw IoError(fmt::format("the robot driver closed the connection before answering "
+                                  "trial {}{}",
+                                  trial, saved));
+      }
+      const adapt::RobotReply reply = adapt::parse_robot_reply(line, trial, saved);
+      if (!reply.retry) {
+        return qd::Evaluation{.fitness = reply.performance, .descriptor = {}, .valid = true,
+                              .reason = {}};
+      }
+      if (!quiet) {
+        fmt::print(stderr, "trial {}: the robot asks to retry\n", trial);
+      }
+    }
+  };
+}
+
+/// A physical robot: M-BOA through run_adaptation, the trials asked of the robot's driver
+/// (ask_driver). The session is saved after every trial.
 void run_external(const AdaptOptions& opt, const adapt::Repertoire& repertoire, int trials,
                   const std::string& map_path) {
   if (opt.method != "ite") {
@@ -87,71 +128,36 @@ void run_external(const AdaptOptions& opt, const adapt::Repertoire& repertoire, 
     throw IoError(fmt::format("{}: the folder of the session log does not exist", log));
   }
   const FileLock lock = FileLock::acquire(lock_path_of(log), "the session log " + log);
-  std::optional<adapt::Mboa> mboa;
-  if (!opt.resume.empty()) {
-    mboa.emplace(adapt::Mboa::restore(repertoire, adapt::load_state(opt.resume)));
-  } else {
-    mboa.emplace(repertoire, config);
-  }
+  adapt::Mboa mboa = opt.resume.empty()
+                         ? adapt::Mboa(repertoire, config)
+                         : adapt::Mboa::restore(repertoire, adapt::load_state(opt.resume));
   if (!opt.quiet) {
     fmt::print(stderr, "ite adapt --external: M-BOA on map {} ({} entries), up to {} trials, "
                "session log {}{}\n",
                map_path, repertoire.num_entries(), trials, log,
                opt.resume.empty() ? "" : fmt::format(" (resumed after {} trials)",
-                                                     mboa->num_trials()));
+                                                     mboa.num_trials()));
   }
-  std::string line;
   bool logged = !opt.resume.empty();  // whether the log holds this session
-  while (!mboa->should_stop()) {
-    const adapt::Proposal p = mboa->propose();
-    const int trial = mboa->num_trials() + 1;
-    nlohmann::ordered_json request;
-    request["trial"] = trial;
-    request["params"] = p.genome;
-    request["descriptor"] = p.descriptor;
-    request["predicted"] = p.mean;
-    request["stddev"] = p.stddev;
-    request["cell"] = p.cell_index;
-    double value = 0.0;
-    // the truth about the log: it holds the session once a trial was answered (or on resume)
-    const std::string saved =
-        logged
-            ? fmt::format("; the session is saved in {}: continue with --resume {}", log, log)
-            : std::string("; no trial was answered, so nothing was saved: start the session "
-                          "again");
-    while (true) {
-      fmt::print("{}\n", request.dump());
-      std::fflush(stdout);
-      if (!std::getline(std::cin, line)) {
-        throw IoError(fmt::format("the robot driver closed the connection before answering "
-                                  "trial {}{}",
-                                  trial, saved));
-      }
-      const adapt::RobotReply reply = adapt::parse_robot_reply(line, trial, saved);
-      if (!reply.retry) {
-        value = reply.performance;
-        break;
-      }
-      if (!opt.quiet) {
-        fmt::print(stderr, "trial {}: the robot asks to retry\n", trial);
-      }
-    }
-    mboa->observe(value);
-    adapt::save_state(log, mboa->state());
+  run::AdaptationOptions options;
+  options.on_trial = [&](const run::TrialRecord& r, const adapt::Adapter&) {
+    adapt::save_state(log, mboa.state());
     logged = true;
-    const adapt::Trial& t = mboa->result().trace.back();
+    const adapt::Trial& t = r.trial;
     if (!opt.quiet) {
       fmt::print(stderr, "trial {:>3}: cell {:>6}, predicted {:.3f} +- {:.3f}, observed {:.3f}, "
                  "best {:.3f}, stop test {:.3f} {} {:.3f}\n",
-                 trial, p.cell_index, p.mean, p.stddev, value, t.best_observed, t.best_observed,
-                 t.stop_met ? ">=" : "<", t.stop_threshold);
+                 mboa.num_trials(), t.proposal.cell_index, t.proposal.mean, t.proposal.stddev,
+                 t.observed, t.best_observed, t.best_observed, t.stop_met ? ">=" : "<",
+                 t.stop_threshold);
     }
-  }
-  const adapt::AdaptationResult& result = mboa->result();
+  };
+  (void)run::run_adaptation(mboa, ask_driver(mboa, logged, log, opt.quiet), options);
+  const adapt::AdaptationResult& result = mboa.result();
   const adapt::Trial& best = result.best();
   nlohmann::ordered_json done;
   done["done"] = true;
-  done["trials"] = mboa->num_trials();
+  done["trials"] = mboa.num_trials();
   done["stopped"] = result.stop_reason == adapt::StopReason::kCriterionMet;
   done["best_trial"] = result.best_trial_index + 1;
   done["best_performance"] = best.observed;
@@ -162,18 +168,84 @@ void run_external(const AdaptOptions& opt, const adapt::Repertoire& repertoire, 
 }
 
 /// The robot adapted in simulation: the hexapod (its 2015 adaptation simulator) or a user's MJCF
-/// robot, damaged; one call runs one trial.
+/// robot, damaged; `trial` runs one trial.
 struct SimulatedRobot {
   std::string description;  ///< for the header line
   std::string condition;    ///< the damage (and slope), as `--json` reports it
-  std::function<SimulatedTrial(std::span<const double>)> run;
+  run::TrialFn trial;
   std::optional<double> reference;  ///< the hexapod's reference gait's performance here
+  // the hexapod's evaluator keeps references to its model and world: they live here
+  std::optional<sim::RobotModel> model;
+  sim::WorldConfig world;
+  std::unique_ptr<hx::HexapodEvaluator> hexapod;
+  std::unique_ptr<MjcfAdaptRobot> mjcf;
 };
 
-void run_adapt(const AdaptOptions& options) {
-  AdaptOptions opt = options;
-  const bool mjcf = is_mjcf_robot(opt.robot);
-  const bool external = opt.external || !opt.resume.empty();
+/// The damaged hexapod, simulated as in the 2015 adaptation experiments, with the map's physics
+/// unless --physics says otherwise (a reality gap).
+void make_hexapod(const AdaptOptions& opt, const io::MapFile& map, SimulatedRobot& robot) {
+  const hx::Damage damage = hx::parse_damages(opt.damages);
+  robot.model.emplace(hx::build_model(hx::HexapodParams{}, damage));
+  robot.world.slope_rad = slope_flag_rad(opt.slope_deg);
+  const PhysicsChoice physics =
+      resolve_physics(opt.physics.empty() ? map.info.physics : opt.physics);
+  if (sim::physics_name(physics.physics) != map.info.physics) {
+    fmt::print(stderr, "warning: reality gap: the map was made with {} physics, the damaged "
+               "robot is simulated with {} (docs/mujoco.md)\n", map.info.physics,
+               sim::physics_name(physics.physics));
+  }
+  hx::EvalConfig config;
+  config.variant = hx::EvalConfig::Variant::kAdaptation;
+  config = config.for_physics(physics.physics);
+  robot.hexapod =
+      std::make_unique<hx::HexapodEvaluator>(*robot.model, robot.world, config, physics.factory());
+  robot.condition = damage.to_string();
+  robot.description = fmt::format("the hexapod ({}, slope {} deg)", robot.condition,
+                                  opt.slope_deg);
+  robot.reference = robot.hexapod->run(hx::reference_gait()).fitness_m;
+  robot.trial = [evaluator = robot.hexapod.get()](const adapt::Proposal& p) {
+    return evaluator->evaluate(p.genome);
+  };
+}
+
+/// The trace CSV of a simulated adaptation, one row per trial.
+std::string trace_header(std::size_t num_behaviour) {
+  std::string csv = "trial,entry,cell,prior,predicted_mean,predicted_stddev,ucb,measured,observed,"
+                    "best,max_mean,stop_threshold,stop_met";
+  for (std::size_t i = 0; i < num_behaviour; ++i) {
+    csv += fmt::format(",d{}", i);
+  }
+  return csv + '\n';
+}
+
+std::string trace_row(int k, const run::TrialRecord& r) {
+  const adapt::Proposal& p = r.trial.proposal;
+  const adapt::Trial& t = r.trial;
+  std::string row = fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}", k, p.entry_index,
+                                p.cell_index, p.prior, p.mean, p.stddev, p.ucb, r.measured,
+                                t.observed, t.best_observed, t.max_mean, t.stop_threshold,
+                                t.stop_met ? 1 : 0);
+  for (double d : r.behaviour) {
+    row += fmt::format(",{}", d);
+  }
+  return row + '\n';
+}
+
+void print_trial_line(int k, const run::TrialRecord& r) {
+  const adapt::Proposal& p = r.trial.proposal;
+  const adapt::Trial& t = r.trial;
+  const std::string stop =
+      std::isfinite(t.stop_threshold)
+          ? fmt::format("{:.3f} {} 0.9 x max mu = {:.3f}{}", t.best_observed,
+                        t.stop_met ? ">=" : "<", t.stop_threshold, t.stop_met ? "  -> stop" : "")
+          : "(fixed budget)";
+  fmt::print(stderr, "{:>5} {:>6} {:>9} {:>8} {:>9.3f} {:>9.3f} {:>9.3f}  {}\n", k,
+             p.cell_index >= 0 ? std::to_string(p.cell_index) : "-", fmt_num(p.mean),
+             fmt_num(p.stddev), r.measured, t.observed, t.best_observed, stop);
+}
+
+/// Checks the flags of `ite adapt` on a simulated robot (or, with `external`, a physical one).
+void check_adapt_flags(AdaptOptions& opt, bool mjcf, bool external) {
   if (external) {
     // a physical robot: it is damaged as it is, on the ground it stands on, and it measures
     InapplicableFlags refused;
@@ -198,18 +270,133 @@ void run_adapt(const AdaptOptions& options) {
   if (opt.noise != "paper" && opt.noise != "none") {
     throw ConfigError(fmt::format("--noise '{}': expected 'paper' or 'none'", opt.noise));
   }
-  const double slope_rad = slope_flag_rad(opt.slope_deg);
+  (void)slope_flag_rad(opt.slope_deg);
   if (opt.trials < 0 || opt.trials > 100000) {
     throw ConfigError(fmt::format("--trials {}: expected a number of trials in 1..100000",
                                   opt.trials));
   }
-  const int trials = opt.trials > 0 ? opt.trials : 20;
-  check_trials_for_method(trials, opt.method);
+  check_trials_for_method(opt.trials > 0 ? opt.trials : 20, opt.method);
   if (mjcf && opt.map.empty()) {
     throw ConfigError(fmt::format("ite adapt --robot {}: --map DIR (a map of this robot) is "
                                   "required",
                                   opt.robot));
   }
+}
+
+/// The map's entries as the adapters' search space.
+adapt::Repertoire map_repertoire(const io::MapFile& map, const std::string& map_path) {
+  if (map.elites.empty()) {
+    throw ConfigError(fmt::format("--map {}: the map has no entries", map_path));
+  }
+  try {
+    return adapt::Repertoire::from_elites(map.elites);
+  } catch (const std::invalid_argument& e) {
+    throw IoError(fmt::format("--map {}: {}", map_path, e.what()));
+  }
+}
+
+/// `--json`: the adaptation's outcome.
+void print_json(const AdaptOptions& opt, const SimulatedRobot& robot, const adapt::Adapter& adapter,
+                const run::AdaptationRun& run, double map_best, const std::string& map_path) {
+  const adapt::AdaptationResult& result = adapter.result();
+  const adapt::Trial& best = result.best();
+  // the best trial's behaviour: the map entry's descriptor, or the measured one without an entry
+  const std::vector<double> best_descriptor =
+      !best.proposal.descriptor.empty()
+          ? best.proposal.descriptor
+          : run.trials[static_cast<std::size_t>(result.best_trial_index)].behaviour;
+  nlohmann::ordered_json j;
+  j["robot"] = opt.robot;
+  j["method"] = opt.method;
+  j["trials"] = adapter.num_trials();
+  j["stopped"] = result.stop_reason == adapt::StopReason::kCriterionMet;
+  j["best_performance"] = best.observed;
+  j["best_params"] = best.proposal.genome;
+  j["best_descriptor"] = best_descriptor;
+  j["best_trial"] = result.best_trial_index + 1;
+  if (robot.reference) {
+    j["reference_performance"] = *robot.reference;
+  }
+  j["map_best_performance"] = map_best;
+  j["damage"] = robot.condition;
+  j["slope_deg"] = opt.slope_deg;
+  j["noise"] = opt.noise;
+  j["seed"] = opt.seed;
+  j["map"] = map_path;
+  fmt::print("{}\n", j.dump());
+}
+
+/// Simulated damage: the adapter on the simulated robot through run_adaptation, with the
+/// observation noise, a per-trial line, the trace and the JSON summary.
+void adapt_simulated(const AdaptOptions& opt, run::Method method, SimulatedRobot& robot,
+                     const io::MapFile& map, const adapt::Repertoire& repertoire, int trials,
+                     const std::string& map_path) {
+  // the map's best entry: the policy gradient's start on a user's robot (on the hexapod it
+  // starts, as in the paper, from the reference gait)
+  const double map_best = std::max_element(map.elites.begin(), map.elites.end(),
+                                           [](const qd::Elite& a, const qd::Elite& b) {
+                                             return a.fitness < b.fitness;
+                                           })->fitness;
+  run::AdaptationSettings settings;
+  settings.bo_params.genome_dim = static_cast<int>(map.genome_dim);
+  if (!robot.mjcf) {
+    const auto ref = hx::reference_gait();
+    settings.start.assign(ref.begin(), ref.end());
+  }
+  const std::unique_ptr<adapt::Adapter> adapter =
+      run::make_adapter(method, repertoire, trials, opt.seed, settings);
+  if (!opt.quiet) {
+    fmt::print(stderr, "ite adapt: {} on {}, map {} ({} entries), noise {}, seed {}, up to {} "
+               "trials; {}\n",
+               opt.method, robot.description, map_path, map.elites.size(), opt.noise, opt.seed,
+               trials,
+               robot.reference ? fmt::format("the reference gait does {:.2f} m here",
+                                             *robot.reference)
+                               : fmt::format("the map's best entry does {:.2f} m intact",
+                                             map_best));
+    fmt::print(stderr, "{:>5} {:>6} {:>9} {:>8} {:>9} {:>9} {:>9}  {}\n", "trial", "cell",
+               "predicted", "stddev", "measured", "observed", "best", "stop test");
+  }
+  Rng noise_rng = Rng::derive(opt.seed, 2);
+  std::string csv = trace_header(map.elites.front().descriptor.size());
+  run::AdaptationOptions options;
+  if (opt.noise == "paper") {
+    options.noise = [&noise_rng](double measured) { return paper_noise(measured, noise_rng); };
+  }
+  options.on_trial = [&](const run::TrialRecord& r, const adapt::Adapter& a) {
+    if (!opt.quiet) {
+      print_trial_line(a.num_trials(), r);
+    }
+    csv += trace_row(a.num_trials(), r);
+    if (!opt.trace.empty()) {
+      write_file_atomically(opt.trace, csv);  // after every trial: nothing is lost
+    }
+  };
+  const run::AdaptationRun run = run::run_adaptation(*adapter, robot.trial, options);
+  if (opt.json) {
+    print_json(opt, robot, *adapter, run, map_best, map_path);
+  }
+  if (!opt.quiet) {
+    const adapt::AdaptationResult& result = adapter->result();
+    const adapt::Trial& best = result.best();
+    const std::string compared =
+        robot.reference ? fmt::format("the reference gait: {:.3f} m", *robot.reference)
+                        : fmt::format("the map's best entry: {:.3f} m intact", map_best);
+    fmt::print(stderr, "ite adapt: {} after {} trials; best: trial {} with {:.3f} m (cell {}), "
+               "{}{}\n",
+               run.stop_reason == adapt::StopReason::kCriterionMet ? "stopped" : "budget used",
+               adapter->num_trials(), result.best_trial_index + 1, best.observed,
+               best.proposal.cell_index >= 0 ? std::to_string(best.proposal.cell_index) : "-",
+               compared, opt.trace.empty() ? "" : "; trace in " + opt.trace);
+  }
+}
+
+void run_adapt(const AdaptOptions& options) {
+  AdaptOptions opt = options;
+  const bool mjcf = is_mjcf_robot(opt.robot);
+  const bool external = opt.external || !opt.resume.empty();
+  check_adapt_flags(opt, mjcf, external);
+  const int trials = opt.trials > 0 ? opt.trials : 20;
   const std::string map_path = opt.map.empty() ? default_map_path() : opt.map;
   if (!opt.trace.empty()) {
     refuse_overwriting_inputs(opt.trace, "--trace", {map_path});
@@ -219,172 +406,35 @@ void run_adapt(const AdaptOptions& options) {
                               opt.resume.empty() ? "--log" : "--resume", {map_path});
   }
   const io::MapFile map = io::read_map(map_path);
-  std::unique_ptr<MjcfAdaptRobot> own;  // a user's robot, damaged
+  SimulatedRobot robot;
   if (mjcf) {
-    own = std::make_unique<MjcfAdaptRobot>(opt.robot, opt.robot_config, opt.damages,
-                                           opt.slope_deg);
-    own->check_map(map, map_path);
+    // a user's robot, damaged
+    robot.mjcf = std::make_unique<MjcfAdaptRobot>(opt.robot, opt.robot_config, opt.damages,
+                                                  opt.slope_deg);
+    robot.mjcf->check_map(map, map_path);
   } else if (map.info.robot != "hexapod" || map.genome_dim != hx::kNumParams) {
     throw ConfigError(fmt::format("--map {}: a {} map with {} parameters; ite adapt drives the "
                                   "hexapod (36 parameters)",
                                   map_path, map.info.robot, map.genome_dim));
   }
-  if (map.elites.empty()) {
-    throw ConfigError(fmt::format("--map {}: the map has no entries", map_path));
-  }
-  const adapt::Repertoire repertoire = [&] {
-    try {
-      return adapt::Repertoire::from_elites(map.elites);
-    } catch (const std::invalid_argument& e) {
-      throw IoError(fmt::format("--map {}: {}", map_path, e.what()));
-    }
-  }();
+  const adapt::Repertoire repertoire = map_repertoire(map, map_path);
   if (external) {
     run_external(opt, repertoire, trials, map_path);
     return;
   }
-  // the map's best entry: the policy gradient's start on a user's robot (on the hexapod it
-  // starts, as in the paper, from the reference gait)
-  const qd::Elite& map_best = *std::max_element(
-      map.elites.begin(), map.elites.end(),
-      [](const qd::Elite& a, const qd::Elite& b) { return a.fitness < b.fitness; });
-  ControllerSpace space;
-  space.genome_dim = static_cast<int>(map.genome_dim);
+  const run::Method method = run::parse_method(opt.method);
   if (mjcf) {
-    space.start = map_best.genome;
-  }
-  std::unique_ptr<adapt::Adapter> adapter =
-      make_adapter(opt.method, repertoire, trials, opt.seed, space);
-
-  SimulatedRobot robot;
-  // the hexapod's evaluator keeps references to its model and world: they live here
-  std::optional<sim::RobotModel> model;
-  sim::WorldConfig world;
-  std::unique_ptr<hx::HexapodEvaluator> hexapod;
-  if (mjcf) {
-    robot.condition = own->condition();
+    robot.condition = robot.mjcf->condition();
     robot.description = fmt::format("{} ({})", opt.robot, robot.condition);
-    robot.run = [&own](std::span<const double> genome) { return own->run(genome); };
-  } else {
-    // the damaged robot, simulated as in the 2015 adaptation experiments
-    const hx::Damage damage = hx::parse_damages(opt.damages);
-    model.emplace(hx::build_model(hx::HexapodParams{}, damage));
-    world.slope_rad = slope_rad;
-    // the simulated robot's physics: the map's unless --physics says otherwise (a reality gap)
-    const PhysicsChoice physics =
-        resolve_physics(opt.physics.empty() ? map.info.physics : opt.physics);
-    if (sim::physics_name(physics.physics) != map.info.physics) {
-      fmt::print(stderr, "warning: reality gap: the map was made with {} physics, the damaged "
-                 "robot is simulated with {} (docs/mujoco.md)\n", map.info.physics,
-                 sim::physics_name(physics.physics));
-    }
-    hx::EvalConfig config;
-    config.variant = hx::EvalConfig::Variant::kAdaptation;
-    config = config.for_physics(physics.physics);
-    hexapod = std::make_unique<hx::HexapodEvaluator>(*model, world, config, physics.factory());
-    robot.condition = damage.to_string();
-    robot.description = fmt::format("the hexapod ({}, slope {} deg)", robot.condition,
-                                    opt.slope_deg);
-    robot.reference = hexapod->run(hx::reference_gait()).fitness_m;
-    robot.run = [&hexapod](std::span<const double> genome) {
-      const hx::TrialResult r = hexapod->run(genome);
-      return SimulatedTrial{
-          .measured = r.status == hx::TrialResult::Status::kInvalid ? 0.0 : r.fitness_m,
-          .behaviour = std::vector<double>(r.duty_factors.begin(), r.duty_factors.end())};
+    robot.trial = [own = robot.mjcf.get()](const adapt::Proposal& p) {
+      const SimulatedTrial t = own->run(p.genome);
+      return qd::Evaluation{.fitness = t.measured, .descriptor = t.behaviour, .valid = true,
+                            .reason = {}};
     };
+  } else {
+    make_hexapod(opt, map, robot);
   }
-  const std::string compared =
-      robot.reference ? fmt::format("the reference gait: {:.3f} m", *robot.reference)
-                      : fmt::format("the map's best entry: {:.3f} m intact", map_best.fitness);
-  Rng noise_rng = Rng::derive(opt.seed, 2);
-
-  if (!opt.quiet) {
-    fmt::print(stderr, "ite adapt: {} on {}, map {} ({} entries), noise {}, seed {}, up to {} "
-               "trials; {}\n",
-               opt.method, robot.description, map_path, map.elites.size(), opt.noise, opt.seed,
-               trials,
-               robot.reference ? fmt::format("the reference gait does {:.2f} m here",
-                                             *robot.reference)
-                               : fmt::format("the map's best entry does {:.2f} m intact",
-                                             map_best.fitness));
-    fmt::print(stderr, "{:>5} {:>6} {:>9} {:>8} {:>9} {:>9} {:>9}  {}\n", "trial", "cell",
-               "predicted", "stddev", "measured", "observed", "best", "stop test");
-  }
-  const std::size_t num_behaviour = map.elites.front().descriptor.size();
-  std::string csv = "trial,entry,cell,prior,predicted_mean,predicted_stddev,ucb,measured,observed,"
-                    "best,max_mean,stop_threshold,stop_met";
-  for (std::size_t i = 0; i < num_behaviour; ++i) {
-    csv += fmt::format(",d{}", i);
-  }
-  csv += '\n';
-  std::vector<std::vector<double>> measured_behaviour;
-  while (!adapter->should_stop()) {
-    const adapt::Proposal p = adapter->propose();
-    const SimulatedTrial r = robot.run(p.genome);
-    const double observed = opt.noise == "paper" ? paper_noise(r.measured, noise_rng) : r.measured;
-    adapter->observe(observed);
-    measured_behaviour.push_back(r.behaviour);
-    const adapt::Trial& t = adapter->result().trace.back();
-    const int k = adapter->num_trials();
-    if (!opt.quiet) {
-      const std::string stop =
-          std::isfinite(t.stop_threshold)
-              ? fmt::format("{:.3f} {} 0.9 x max mu = {:.3f}{}", t.best_observed,
-                            t.stop_met ? ">=" : "<", t.stop_threshold,
-                            t.stop_met ? "  -> stop" : "")
-              : "(fixed budget)";
-      fmt::print(stderr, "{:>5} {:>6} {:>9} {:>8} {:>9.3f} {:>9.3f} {:>9.3f}  {}\n", k,
-                 p.cell_index >= 0 ? std::to_string(p.cell_index) : "-", fmt_num(p.mean),
-                 fmt_num(p.stddev), r.measured, observed, t.best_observed, stop);
-    }
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}", k, p.entry_index, p.cell_index,
-                       p.prior, p.mean, p.stddev, p.ucb, r.measured, observed, t.best_observed,
-                       t.max_mean, t.stop_threshold, t.stop_met ? 1 : 0);
-    for (double d : r.behaviour) {
-      csv += fmt::format(",{}", d);
-    }
-    csv += '\n';
-    if (!opt.trace.empty()) {
-      write_file_atomically(opt.trace, csv);  // after every trial: nothing is lost
-    }
-  }
-  const adapt::AdaptationResult& result = adapter->result();
-  const adapt::Trial& best = result.best();
-  const bool stopped = result.stop_reason == adapt::StopReason::kCriterionMet;
-  // the best trial's behaviour: the map entry's descriptor, or the measured one without an entry
-  const std::vector<double> best_descriptor =
-      !best.proposal.descriptor.empty()
-          ? best.proposal.descriptor
-          : measured_behaviour[static_cast<std::size_t>(result.best_trial_index)];
-  if (opt.json) {
-    nlohmann::ordered_json j;
-    j["robot"] = opt.robot;
-    j["method"] = opt.method;
-    j["trials"] = adapter->num_trials();
-    j["stopped"] = stopped;
-    j["best_performance"] = best.observed;
-    j["best_params"] = best.proposal.genome;
-    j["best_descriptor"] = best_descriptor;
-    j["best_trial"] = result.best_trial_index + 1;
-    if (robot.reference) {
-      j["reference_performance"] = *robot.reference;
-    }
-    j["map_best_performance"] = map_best.fitness;
-    j["damage"] = robot.condition;
-    j["slope_deg"] = opt.slope_deg;
-    j["noise"] = opt.noise;
-    j["seed"] = opt.seed;
-    j["map"] = map_path;
-    fmt::print("{}\n", j.dump());
-  }
-  if (!opt.quiet) {
-    fmt::print(stderr, "ite adapt: {} after {} trials; best: trial {} with {:.3f} m (cell {}), "
-               "{}{}\n",
-               stopped ? "stopped" : "budget used", adapter->num_trials(),
-               result.best_trial_index + 1, best.observed,
-               best.proposal.cell_index >= 0 ? std::to_string(best.proposal.cell_index) : "-",
-               compared, opt.trace.empty() ? "" : "; trace in " + opt.trace);
-  }
+  adapt_simulated(opt, method, robot, map, repertoire, trials, map_path);
 }
 
 }  // namespace
@@ -392,46 +442,6 @@ void run_adapt(const AdaptOptions& options) {
 double paper_noise(double value, Rng& rng) {
   const double noisy = value * (0.95 + 0.1 * rng.normal());
   return (noisy < 0.0 || noisy > 2.5) ? 0.0 : noisy;
-}
-
-std::unique_ptr<adapt::Adapter> make_adapter(const std::string& method,
-                                             const adapt::Repertoire& rep, int trials,
-                                             std::uint64_t seed, const ControllerSpace& space) {
-  const Rng rng = Rng::derive(seed, 1);
-  if (method == "ite") {
-    adapt::MboaConfig c;
-    c.max_trials = trials;
-    return std::make_unique<adapt::Mboa>(rep, c);
-  }
-  if (method == "random") {
-    adapt::RandomSearchConfig c;
-    c.max_trials = trials;
-    return std::make_unique<adapt::RandomSearch>(rep, c, rng);
-  }
-  if (method == "bo-noprior") {
-    adapt::MboaConfig c;
-    c.max_trials = trials;
-    return std::make_unique<adapt::BoNoPrior>(rep, c, rng);
-  }
-  if (method == "bo-params") {
-    adapt::BoParamsConfig c;
-    c.max_trials = trials;
-    c.genome_dim = space.genome_dim;
-    return std::make_unique<adapt::BoParams>(c, rng);
-  }
-  if (method == "policy-gradient") {
-    adapt::PolicyGradientConfig c;
-    c.max_trials = trials;
-    if (!space.start.empty()) {
-      return std::make_unique<adapt::PolicyGradient>(c, space.start, rng);
-    }
-    const auto ref = hx::reference_gait();
-    return std::make_unique<adapt::PolicyGradient>(c, std::vector<double>(ref.begin(), ref.end()),
-                                                   rng);
-  }
-  throw ConfigError(fmt::format("--method '{}': expected ite, random, bo-noprior, bo-params or "
-                                "policy-gradient",
-                                method));
 }
 
 void add_adapt_command(CLI::App& app) {

@@ -132,12 +132,6 @@ ArmAdaptRun adapt_once(const ArmAdaptOptions& opt,
                        const arm::Point& target,
                        int trials,
                        std::string& csv) {
-  std::unique_ptr<adapt::Adapter> adapter;
-  if (opt.method == "ite") {
-    adapter = std::make_unique<adapt::Mboa>(repertoire, arm::mboa_config(trials));
-  } else {
-    adapter = std::make_unique<adapt::BoParams>(arm::bo_config(trials), Rng::derive(opt.seed, 1));
-  }
   if (!opt.quiet) {
     fmt::print(stderr,
                "ite adapt: {} on the arm ({}), target ({}, {}) m, up to {} trials, stop "
@@ -147,48 +141,53 @@ ArmAdaptRun adapt_once(const ArmAdaptOptions& opt,
     fmt::print(stderr, "{:>5} {:>6} {:>9} {:>8} {:>9} {:>9}  {}\n", "trial", "cell", "predicted",
                "stddev", "distance", "best", "stop test");
   }
-  bool stopped = false;
-  while (!adapter->should_stop() && !stopped) {
-    const adapt::Proposal p = adapter->propose();
-    const arm::Point tip = arm::end_effector(damage.apply(arm::angles_of_genome(p.genome)));
-    const double performance = -arm::distance(tip, target);
-    adapter->observe(performance);
-    const adapt::Trial& t = adapter->result().trace.back();
-    const int k = adapter->num_trials();
-    // the same rule for both methods: stop within 5 cm (M-BOA's own stop_value; BO's budget)
-    stopped = t.best_observed >= -arm::kSuccessDistanceM;
+  // the same rule for both methods: stop within 5 cm (their stop_value), else the budget
+  run::AdaptationOptions options;
+  options.on_trial = [&](const run::TrialRecord& r, const adapt::Adapter& a) {
+    const adapt::Proposal& p = r.trial.proposal;
+    const adapt::Trial& t = r.trial;
+    const int k = a.num_trials();
+    const bool stopped = t.stop_met;
     if (!opt.quiet) {
       fmt::print(stderr, "{:>5} {:>6} {:>9} {:>8} {:>9.4f} {:>9.4f}  {:.4f} {} -{}{}\n", k,
                  p.cell_index >= 0 ? std::to_string(p.cell_index) : "-",
                  std::isfinite(p.mean) ? fmt::format("{:.4f}", p.mean) : "-",
-                 std::isfinite(p.stddev) ? fmt::format("{:.4f}", p.stddev) : "-", -performance,
+                 std::isfinite(p.stddev) ? fmt::format("{:.4f}", p.stddev) : "-", -r.measured,
                  -t.best_observed, t.best_observed, stopped ? ">=" : "<", arm::kSuccessDistanceM,
                  stopped ? "  -> stop" : "");
     }
-    csv +=
-        fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", damage.to_string(), k,
-                    p.entry_index, p.cell_index, p.prior, p.mean, p.stddev, p.ucb, tip.x_m, tip.y_m,
-                    -performance, -t.best_observed, stopped ? 1 : 0, target.x_m, target.y_m);
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", damage.to_string(), k,
+                       p.entry_index, p.cell_index, p.prior, p.mean, p.stddev, p.ucb,
+                       r.behaviour[0], r.behaviour[1], -r.measured, -t.best_observed,
+                       stopped ? 1 : 0, target.x_m, target.y_m);
     if (!opt.trace.empty()) {
       write_file_atomically(opt.trace, csv);
     }
-  }
-  const adapt::AdaptationResult& result = adapter->result();
-  const adapt::Trial& best = result.best();
+  };
+  const arm::RunResult result =
+      arm::run_adaptation(opt.method == "ite" ? arm::Method::kIte : arm::Method::kBo, &repertoire,
+                          damage, target, opt.seed, trials, options);
+  const std::vector<run::TrialRecord>& records = result.run.trials;
+  // the best trial: the earliest of the highest observed (as the adapter's best)
+  const auto best_it = std::max_element(
+      records.begin(), records.end(), [](const run::TrialRecord& x, const run::TrialRecord& y) {
+        return x.trial.observed < y.trial.observed;
+      });
+  const run::TrialRecord& best = *best_it;
   ArmAdaptRun run;
   run.damage = damage.to_string();
-  run.trials = adapter->num_trials();
-  run.stopped = stopped;
-  run.best_performance = best.observed;
-  run.best_trial = result.best_trial_index + 1;
-  run.best_params = best.proposal.genome;
-  run.best_descriptor = best.proposal.descriptor;
-  run.best_position = arm::end_effector(damage.apply(arm::angles_of_genome(best.proposal.genome)));
+  run.trials = static_cast<int>(records.size());
+  run.stopped = result.run.stop_reason == adapt::StopReason::kCriterionMet;
+  run.best_performance = best.trial.observed;
+  run.best_trial = static_cast<int>(best_it - records.begin()) + 1;
+  run.best_params = best.trial.proposal.genome;
+  run.best_descriptor = best.trial.proposal.descriptor;
+  run.best_position = arm::Point{.x_m = best.behaviour[0], .y_m = best.behaviour[1]};
   if (!opt.quiet) {
     fmt::print(stderr,
                "ite adapt: {} after {} trials; best: trial {}, {:.4f} m from the target "
                "(end effector at ({:.4f}, {:.4f}))\n",
-               stopped ? "reached the target" : "budget used", run.trials, run.best_trial,
+               run.stopped ? "reached the target" : "budget used", run.trials, run.best_trial,
                -run.best_performance, run.best_position.x_m, run.best_position.y_m);
   }
   return run;

@@ -51,21 +51,6 @@ class InapplicableFlags {
 /// $ITE_DATA_DIR/maps/hexapod_duty when ITE_DATA_DIR is set, else the source tree's data/.
 [[nodiscard]] std::string default_map_path();
 
-/// The controller space the map-free baselines search: bo-params searches [0, 1]^genome_dim,
-/// the policy gradient starts from `start` (empty: the hexapod's reference gait, as in the paper).
-struct ControllerSpace {
-  int genome_dim{36};
-  std::vector<double> start;
-};
-
-/// The adapter of `ite adapt --method METHOD` (ite, random, bo-noprior, bo-params,
-/// policy-gradient) with a budget of `trials`, its randomness seeded from `seed`.
-/// @throws ite::ConfigError for an unknown method
-[[nodiscard]] std::unique_ptr<adapt::Adapter> make_adapter(const std::string& method,
-                                                           const adapt::Repertoire& repertoire,
-                                                           int trials, std::uint64_t seed,
-                                                           const ControllerSpace& space = {});
-
 /// The 2015 simulated-adaptation experiments' measurement noise: the value multiplied by a
 /// N(0.95, 0.1^2) factor; values outside [0, 2.5] m become 0.
 [[nodiscard]] double paper_noise(double value, Rng& rng);

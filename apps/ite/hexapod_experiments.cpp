@@ -35,6 +35,7 @@
 #include "ite/robots/hexapod/damage.hpp"
 #include "ite/robots/hexapod/evaluator.hpp"
 #include "ite/robots/hexapod/model.hpp"
+#include "ite/run/adaptation.hpp"
 
 namespace ite::app {
 
@@ -253,8 +254,12 @@ CellResult run_cell(const Plan& plan, const Cell& cell, const adapt::Repertoire&
   config.variant = hx::EvalConfig::Variant::kAdaptation;
   config = config.for_physics(physics.physics);
   hx::HexapodEvaluator robot(model, world, config, physics.factory());
-  std::unique_ptr<adapt::Adapter> adapter =
-      make_adapter(plan.methods_are_descriptors ? "ite" : method, repertoire, plan.budget, seed);
+  run::AdaptationSettings settings;
+  const auto ref = hx::reference_gait();
+  settings.start.assign(ref.begin(), ref.end());
+  const std::unique_ptr<adapt::Adapter> adapter = run::make_adapter(
+      plan.methods_are_descriptors ? run::Method::kIte : run::parse_method(method), repertoire,
+      plan.budget, seed, settings);
   Rng noise = Rng::derive(seed, 2);
   CellResult r;
   r.condition = cond.name;
@@ -263,31 +268,36 @@ CellResult run_cell(const Plan& plan, const Cell& cell, const adapt::Repertoire&
   r.replicate = cell.replicate;
   r.slope_deg = cond.slope_deg;
   r.reference = reference;
-  std::vector<double> measured;
-  double compute = 0.0;
+  double trial_s = 0.0;  // in the simulator
   double best_obs = -1e300;
   double best_true = 0.0;
-  while (adapter->num_trials() < plan.budget && !(plan.use_stop && adapter->should_stop())) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const adapt::Proposal p = adapter->propose();
-    compute += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const hx::TrialResult t = robot.run(p.genome);
-    const double m = t.status == hx::TrialResult::Status::kInvalid ? 0.0 : t.fitness_m;
-    const double observed = paper_noise(m, noise);
-    const auto t1 = std::chrono::steady_clock::now();
-    adapter->observe(observed);
-    compute += std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-    if (observed > best_obs) {  // the controller the method would keep
-      best_obs = observed;
-      best_true = m;
+  run::AdaptationOptions options;
+  options.use_stop_rule = plan.use_stop;
+  options.noise = [&noise](double measured) { return paper_noise(measured, noise); };
+  options.on_trial = [&](const run::TrialRecord& t, const adapt::Adapter&) {
+    if (t.trial.observed > best_obs) {  // the controller the method would keep
+      best_obs = t.trial.observed;
+      best_true = t.measured;
     }
     r.curve.push_back(best_true);
-  }
+  };
+  const auto start = std::chrono::steady_clock::now();
+  const run::AdaptationRun run = run::run_adaptation(
+      *adapter,
+      [&](const adapt::Proposal& p) {
+        const auto t0 = std::chrono::steady_clock::now();
+        qd::Evaluation e = robot.evaluate(p.genome);
+        trial_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        return e;
+      },
+      options);
   r.trials = adapter->num_trials();
-  r.stopped = adapter->result().stop_reason == adapt::StopReason::kCriterionMet;
+  r.stopped = run.stop_reason == adapt::StopReason::kCriterionMet;
   r.best_observed = best_obs;
   r.best_measured = best_true;
-  r.compute_s = compute;
+  // the adapter's own time (and the loop's): the simulation excluded
+  r.compute_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() - trial_s;
   return r;
 }
 
