@@ -37,14 +37,15 @@ message(STATUS "ite: Python module for ${Python3_EXECUTABLE} (${Python3_VERSION}
                "pybind11 ${pybind11_VERSION}")
 
 # the library's static archives go into a shared object
-set_target_properties(ite_core ite_qd ite_gp ite_io ite_adapt
+set_target_properties(ite_core ite_qd ite_gp ite_io ite_adapt ite_run
                       PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 pybind11_add_module(ite_python MODULE NO_EXTRAS
   bindings/module.cpp
   bindings/qd.cpp
   bindings/adapt.cpp)
-target_link_libraries(ite_python PRIVATE ite::core ite::qd ite::gp ite::io ite::adapt ite_warnings)
+target_link_libraries(ite_python PRIVATE ite::core ite::qd ite::gp ite::io ite::adapt ite::run
+                      ite_warnings)
 target_include_directories(ite_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(ite_python PROPERTIES
   OUTPUT_NAME _ite

@@ -19,6 +19,7 @@
 #include "ite/adapt/repertoire.hpp"
 #include "ite/core/error.hpp"
 #include "ite/core/rng.hpp"
+#include "ite/run/adaptation.hpp"
 
 namespace ite::python {
 
@@ -330,6 +331,28 @@ elites; stops once the best observation reaches stop_ratio x the best predicted 
       .def_property_readonly("policy", [](const PolicyGradient& a) {
         return vector_array(static_cast<const adapt::PolicyGradient&>(a.get()).policy());
       });
+
+  // the loop of ite.run_adaptation: run::run_adaptation, without the GIL between the calls
+  // into Python
+  m.def(
+      "_run_adaptation",
+      [](Adapter& a, const py::function& trial, int max_trials, const py::function& on_trial) {
+        run::AdaptationOptions options;
+        options.max_trials = max_trials;
+        options.on_trial = [&on_trial](const run::TrialRecord& r, const adapt::Adapter&) {
+          const py::gil_scoped_acquire gil;
+          on_trial(adapt::Proposal(r.trial.proposal), r.trial.observed);  // a copy: Python's
+        };
+        const run::TrialFn fn = [&trial](const adapt::Proposal& p) {
+          const py::gil_scoped_acquire gil;
+          const double value = trial(read_only(vector_array(p.genome))).cast<double>();
+          return qd::Evaluation{.fitness = value, .descriptor = {}, .valid = true, .reason = {}};
+        };
+        const py::gil_scoped_release release;
+        (void)run::run_adaptation(a.get(), fn, options);
+      },
+      py::arg("adapter"), py::arg("trial"), py::arg("max_trials"), py::arg("on_trial"),
+      "run::run_adaptation on a Python trial(genome) -> float; max_trials: in all, 0 = budget.");
 }
 
 }  // namespace ite::python

@@ -52,6 +52,7 @@ from ._ite import (  # noqa: F401
     Selector,
     SimError,
     __version__,
+    _run_adaptation,
     git_revision,
 )
 
@@ -196,13 +197,9 @@ def run_adaptation(adapter, robot, max_trials=None, callback=None):
     if max_trials is not None and max_trials < 1:
         raise ValueError(f"run_adaptation: max_trials = {max_trials}, expected >= 1 or None")
     trials = 0
-    capped = False
-    while not adapter.should_stop():
-        if max_trials is not None and trials >= max_trials:
-            capped = True
-            break
-        p = adapter.propose()
-        raw = robot(p.genome)
+
+    def trial(genome):
+        raw = robot(genome)
         try:
             value = float(raw)
         except (TypeError, ValueError):
@@ -211,11 +208,18 @@ def run_adaptation(adapter, robot, max_trials=None, callback=None):
         if not math.isfinite(value):
             raise ValueError(f"run_adaptation: the robot returned {value!r} for trial "
                              f"{trials + 1}, expected a finite number")
-        adapter.observe(value)
+        return value
+
+    def on_trial(p, value):
+        nonlocal trials
         trials += 1
         if callback is not None:
             callback(trials, p, value)
-    reason = "max_trials" if capped else adapter.stop_reason
+
+    # the one adaptation loop of the library (run::run_adaptation); max_trials in all
+    _run_adaptation(adapter, trial, 0 if max_trials is None
+                    else adapter.num_trials + max_trials, on_trial)
+    reason = adapter.stop_reason if adapter.should_stop() else "max_trials"
     return AdaptationResult(adapter.trace, adapter.best_trial_index, reason)
 
 
