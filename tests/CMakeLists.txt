@@ -25,6 +25,7 @@ foreach(module qd gp adapt)
 endforeach()
 add_subdirectory(robots/arm)  # no physics engine
 add_subdirectory(run)  # on the arm: no physics engine
+add_subdirectory(experiments)
 if(ITE_WITH_ODE)
   add_subdirectory(sim)
   add_subdirectory(robots)

@@ -10,7 +10,7 @@ add_executable(ite main.cpp eval_command.cpp map_command.cpp map_config.cpp dist
 target_include_directories(ite PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(ite PRIVATE ITE_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
                           ITE_SOURCE_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python")
-target_link_libraries(ite PRIVATE ite::core ite::qd ite::io ite::adapt ite::run ite::robots ite::hexapod ite::arm $<TARGET_NAME_IF_EXISTS:ite::mjcf_robot> ite_warnings CLI11::CLI11
+target_link_libraries(ite PRIVATE ite::core ite::qd ite::io ite::adapt ite::run ite::robots ite::experiments ite::hexapod ite::arm $<TARGET_NAME_IF_EXISTS:ite::mjcf_robot> ite_warnings CLI11::CLI11
                       fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus MPI::MPI_CXX
                       Threads::Threads)
 if(ITE_WITH_RENDER)
