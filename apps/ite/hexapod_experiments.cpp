@@ -36,6 +36,9 @@
 #include "ite/robots/hexapod/evaluator.hpp"
 #include "ite/robots/hexapod/model.hpp"
 #include "ite/run/adaptation.hpp"
+#include "ite/experiments/hexapod_plan.hpp"
+#include "ite/experiments/hexapod_results.hpp"
+#include "ite/experiments/hexapod_summary.hpp"
 
 namespace ite::app {
 
@@ -43,202 +46,17 @@ namespace {
 
 namespace fs = std::filesystem;
 namespace hx = ite::robots::hexapod;
+namespace ex = ite::experiments;
 using Json = nlohmann::ordered_json;
 
-struct Condition {
-  std::string name;   ///< short key (CSV, --only)
-  std::string label;  ///< for people
-  std::vector<std::string> damages;
-  double slope_deg{0.0};
-};
-
-/// What an experiment runs: conditions x methods x maps x replicates adaptations.
-struct Plan {
-  std::string name;
-  std::string scale;
-  std::vector<Condition> conditions;
-  std::vector<std::string> methods;
-  int replicates{1};
-  int budget{20};       ///< trials per adaptation
-  bool use_stop{true};  ///< M-BOA stops at its criterion (else every method runs the budget)
-  std::vector<int> checkpoints;  ///< report the performance after this many trials
-  /// descriptors: the "methods" are descriptors, each adapted with M-BOA over its own map
-  bool methods_are_descriptors{false};
-  std::uint64_t map_evaluations{0};  ///< descriptors: each map's budget
-  std::string baseline{"ite"};       ///< the method the others are tested against
-};
-
-struct Cell {
-  std::size_t condition{0};
-  std::size_t method{0};
-  std::size_t map_index{0};
-  int replicate{0};
-};
-
-struct CellResult {
-  std::string condition;
-  std::string method;
-  std::size_t map_index{0};
-  int replicate{0};
-  double slope_deg{0.0};
-  int trials{0};
-  bool stopped{false};
-  double best_observed{0.0};
-  double best_measured{0.0};  ///< what the best-observed controller really does (no noise)
-  double reference{0.0};      ///< the reference gait under the same condition
-  double compute_s{0.0};      ///< the adapter's own time (simulation excluded)
-  std::vector<double> curve;  ///< best_measured after each trial
-};
-
-std::string cell_key(const std::string& condition, const std::string& method,
-                     std::size_t map_index, int replicate) {
-  return fmt::format("{}|{}|{}|{}", condition, method, map_index, replicate);
-}
-
-std::vector<Condition> leg_removals() {
-  std::vector<Condition> c;
-  for (int leg = 0; leg < hx::kNumLegs; ++leg) {
-    c.push_back({fmt::format("leg{}", leg),
-                 fmt::format("leg {} removed{}", leg, leg == 3 ? " (C4)" : ""),
-                 {fmt::format("missing:{}", leg)}, 0.0});
-  }
-  return c;
-}
-
-Plan make_plan(const std::string& name, const std::string& scale) {
-  const bool paper = scale == "paper";
-  Plan p;
-  p.name = name;
-  p.scale = scale;
-  if (name == "damage") {
-    p.conditions = {{"C1", "C1: intact", {}, 0.0},
-                    {"C2", "C2: leg 5 shortened by half", {"shortened:5"}, 0.0},
-                    {"C3", "C3: leg 2 unpowered", {"unpowered:2"}, 0.0}};
-    for (const Condition& c : leg_removals()) {
-      p.conditions.push_back(c);
-    }
-    p.conditions.push_back({"C5", "C5: legs 1 and 4 removed", {"missing:1", "missing:4"}, 0.0});
-    p.conditions.push_back({"C6", "C6: leg 0 repaired", {"repaired:0"}, 0.0});
-    p.methods = {"ite"};
-    p.replicates = paper ? 10 : 3;
-    p.budget = 20;
-    p.use_stop = true;
-    p.checkpoints = {};
-  } else if (name == "knockouts") {
-    p.conditions = leg_removals();
-    p.methods = {"ite", "random", "bo-noprior", "bo-params", "policy-gradient"};
-    p.replicates = paper ? 10 : 1;
-    p.budget = 150;
-    p.use_stop = false;
-    p.checkpoints = {17, 150};
-  } else if (name == "slopes") {
-    std::vector<Condition> base = {{"intact", "intact", {}, 0.0}};
-    for (const Condition& c : leg_removals()) {
-      base.push_back(c);
-    }
-    const std::vector<double> slopes =
-        paper ? std::vector<double>{-20, -15, -10, -5, 0, 5, 10, 15, 20}
-              : std::vector<double>{-20, -10, 0, 10, 20};
-    for (double s : slopes) {
-      for (const Condition& c : base) {
-        p.conditions.push_back({fmt::format("{}@{:+g}", c.name, s),
-                                fmt::format("{}, slope {:+g} deg", c.label, s), c.damages, s});
-      }
-    }
-    p.methods = {"ite"};
-    p.replicates = paper ? 10 : 1;
-    p.budget = 20;
-    p.use_stop = true;
-  } else if (name == "descriptors") {
-    p.conditions = leg_removals();
-    p.methods = {"duty",       "orientation",  "displacement", "energy_total",
-                 "energy_relative", "deviation", "grf_total",  "grf_relative",
-                 "leg_pitch",  "leg_roll",     "leg_yaw",      "random:1"};
-    p.methods_are_descriptors = true;
-    p.baseline = "duty";
-    p.replicates = paper ? 10 : 1;
-    p.budget = 150;
-    p.use_stop = false;
-    p.checkpoints = {17, 150};
-    p.map_evaluations = paper ? 200000 : 600;
-  } else {
-    throw ConfigError(fmt::format("ite experiment {}: unknown experiment", name));
-  }
-  return p;
-}
-
-// ---- raw results on disk -----------------------------------------------------------------------
-
-constexpr const char* kRawHeader =
-    "condition,method,map,replicate,slope_deg,trials,stopped,best_observed,best_measured,"
-    "reference,compute_s,curve\n";
-
-std::string raw_row(const CellResult& r) {
-  std::string curve;
-  for (std::size_t k = 0; k < r.curve.size(); ++k) {
-    curve += fmt::format("{}{:.4f}", k > 0 ? ";" : "", r.curve[k]);
-  }
-  return fmt::format("{},{},{},{},{},{},{},{:.6f},{:.6f},{:.6f},{:.6f},{}\n", r.condition,
-                     r.method, r.map_index, r.replicate, r.slope_deg, r.trials, r.stopped ? 1 : 0,
-                     r.best_observed, r.best_measured, r.reference, r.compute_s, curve);
-}
-
-std::vector<CellResult> read_raw(const fs::path& path) {
-  std::vector<CellResult> rows;
-  std::ifstream in(path);
-  if (!in) {
-    return rows;
-  }
-  std::string line;
-  std::getline(in, line);
-  if (line + "\n" != kRawHeader) {
-    throw ConfigError(fmt::format("{}: not the raw results of ite experiment (header '{}')",
-                                  path.string(), line));
-  }
-  int line_no = 1;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line.empty()) {
-      continue;
-    }
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    for (std::string v; std::getline(ss, v, ',');) {
-      f.push_back(v);
-    }
-    if (line.back() == ',') {
-      f.emplace_back();
-    }
-    if (f.size() != 12) {
-      throw ConfigError(fmt::format("{}:{}: {} fields, expected 12 (a damaged file? delete it to "
-                                    "start over)",
-                                    path.string(), line_no, f.size()));
-    }
-    try {
-      CellResult r;
-      r.condition = f[0];
-      r.method = f[1];
-      r.map_index = std::stoul(f[2]);
-      r.replicate = std::stoi(f[3]);
-      r.slope_deg = std::stod(f[4]);
-      r.trials = std::stoi(f[5]);
-      r.stopped = f[6] == "1";
-      r.best_observed = std::stod(f[7]);
-      r.best_measured = std::stod(f[8]);
-      r.reference = std::stod(f[9]);
-      r.compute_s = std::stod(f[10]);
-      std::stringstream cs(f[11]);
-      for (std::string v; std::getline(cs, v, ';');) {
-        r.curve.push_back(std::stod(v));
-      }
-      rows.push_back(std::move(r));
-    } catch (const std::exception&) {
-      throw ConfigError(fmt::format("{}:{}: a value is not a number ('{}')", path.string(),
-                                    line_no, line));
-    }
-  }
-  return rows;
-}
+using ex::Cell;
+using ex::CellResult;
+using ex::Condition;
+using ex::Plan;
+using ex::cell_key;
+using ex::make_plan;
+using ex::raw_row;
+using ex::read_raw;
 
 // ---- one adaptation ----------------------------------------------------------------------------
 
@@ -301,232 +119,6 @@ CellResult run_cell(const Plan& plan, const Cell& cell, const adapt::Repertoire&
   return r;
 }
 
-// ---- summaries ---------------------------------------------------------------------------------
-
-struct Quartiles {
-  double q25{0.0};
-  double median{0.0};
-  double q75{0.0};
-};
-
-Quartiles quartiles(const std::vector<double>& v) {
-  return {quantile(v, 0.25), quantile(v, 0.5), quantile(v, 0.75)};
-}
-
-Json quartiles_json(const Quartiles& q) {
-  Json j;
-  j["median"] = q.median;
-  j["q25"] = q.q25;
-  j["q75"] = q.q75;
-  return j;
-}
-
-double after(const CellResult& r, int trials) {
-  if (r.curve.empty()) {
-    return 0.0;
-  }
-  return r.curve[static_cast<std::size_t>(std::min<int>(trials, static_cast<int>(r.curve.size())) - 1)];
-}
-
-Json summarise(const Plan& plan, const std::vector<CellResult>& rows,
-               const std::vector<std::string>& map_paths, std::string& summary_csv) {
-  Json s;
-  s["experiment"] = plan.name;
-  s["scale"] = plan.scale;
-  s["maps"] = map_paths;
-  s["replicates"] = plan.replicates;
-  s["budget"] = plan.budget;
-  s["stop_criterion"] = plan.use_stop;
-  s["adaptations"] = rows.size();
-  Json conditions = Json::array();
-  summary_csv = "condition,label,slope_deg,method,n,median_trials,q25_trials,q75_trials,"
-                "median_performance,q25_performance,q75_performance,reference,beats_reference,"
-                "median_adaptation_time_s\n";
-  for (const Condition& c : plan.conditions) {
-    Json jc;
-    jc["condition"] = c.name;
-    jc["label"] = c.label;
-    jc["slope_deg"] = c.slope_deg;
-    Json methods;
-    for (const std::string& m : plan.methods) {
-      std::vector<double> trials;
-      std::vector<double> perf;
-      std::vector<double> time_s;
-      double reference = 0.0;
-      int beats = 0;
-      std::map<int, std::vector<double>> at;
-      for (const CellResult& r : rows) {
-        if (r.condition != c.name || r.method != m) {
-          continue;
-        }
-        trials.push_back(r.trials);
-        perf.push_back(r.best_measured);
-        time_s.push_back(r.trials * 5.0 + r.compute_s);
-        reference = r.reference;
-        beats += r.best_measured > r.reference ? 1 : 0;
-        for (int k : plan.checkpoints) {
-          at[k].push_back(after(r, k));
-        }
-      }
-      if (trials.empty()) {
-        continue;
-      }
-      Json jm;
-      jm["n"] = trials.size();
-      jm["trials"] = quartiles_json(quartiles(trials));
-      jm["performance"] = quartiles_json(quartiles(perf));
-      jm["speed_m_s"] = median(perf) / 5.0;
-      jm["adaptation_time_s"] = median(time_s);
-      jm["reference"] = reference;
-      jm["beats_reference"] = beats;
-      for (int k : plan.checkpoints) {
-        jm[fmt::format("after_{}", k)] = quartiles_json(quartiles(at[k]));
-      }
-      methods[m] = jm;
-      const Quartiles qt = quartiles(trials);
-      const Quartiles qp = quartiles(perf);
-      summary_csv += fmt::format("{},\"{}\",{},{},{},{},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{},{:.1f}\n",
-                                 c.name, c.label, c.slope_deg, m, trials.size(), qt.median, qt.q25,
-                                 qt.q75, qp.median, qp.q25, qp.q75, reference, beats,
-                                 median(time_s));
-    }
-    jc["methods"] = methods;
-    conditions.push_back(jc);
-  }
-  s["conditions"] = conditions;
-
-  // pooled over conditions, per method (the knock-outs figure)
-  if (!plan.checkpoints.empty()) {
-    Json pooled;
-    std::map<std::string, std::map<int, std::vector<double>>> at;
-    for (const CellResult& r : rows) {
-      for (int k : plan.checkpoints) {
-        at[r.method][k].push_back(after(r, k));
-      }
-    }
-    for (const std::string& m : plan.methods) {
-      if (at[m].empty()) {
-        continue;
-      }
-      Json jm;
-      for (int k : plan.checkpoints) {
-        const Quartiles q = quartiles(at[m][k]);
-        jm[fmt::format("median_after_{}", k)] = q.median;
-        jm[fmt::format("q25_after_{}", k)] = q.q25;
-        jm[fmt::format("q75_after_{}", k)] = q.q75;
-        if (m != plan.baseline && !at[plan.baseline].empty()) {
-          const RankSumResult w = rank_sum_test(at[plan.baseline][k], at[m][k]);
-          jm[fmt::format("p_vs_{}_after_{}", plan.baseline, k)] = w.p_value;
-        }
-      }
-      jm["n"] = at[m][plan.checkpoints.front()].size();
-      pooled[m] = jm;
-    }
-    // the reference gait, pooled the same way (one value per condition and replicate)
-    std::vector<double> ref;
-    for (const CellResult& r : rows) {
-      if (r.method == plan.methods.front()) {
-        ref.push_back(r.reference);
-      }
-    }
-    if (!ref.empty()) {
-      s["reference_median"] = median(ref);
-    }
-    s["methods"] = pooled;
-    s["baseline"] = plan.baseline;
-  }
-  return s;
-}
-
-/// Each of the paper's claims for this experiment, with ours beside it.
-Json claims(const Plan& plan, const Json& s) {
-  Json out = Json::array();
-  auto add = [&](const std::string& claim, const std::string& ours, bool agrees) {
-    Json c;
-    c["paper"] = claim;
-    c["ours"] = ours;
-    c["agrees"] = agrees;
-    out.push_back(c);
-  };
-  if (plan.name == "damage" || plan.name == "slopes") {
-    int beaten = 0;
-    int total = 0;
-    int quick = 0;
-    double worst_trials = 0.0;
-    std::string missed;
-    for (const Json& c : s["conditions"]) {
-      if (!c["methods"].contains("ite")) {
-        continue;
-      }
-      const Json& m = c["methods"]["ite"];
-      ++total;
-      const bool beats = m["performance"]["median"].get<double>() > m["reference"].get<double>();
-      beaten += beats ? 1 : 0;
-      if (!beats) {
-        missed += fmt::format("{}{}", missed.empty() ? "" : ", ", c["label"].get<std::string>());
-      }
-      const double t = m["trials"]["median"].get<double>();
-      quick += t <= 15.0 ? 1 : 0;
-      worst_trials = std::max(worst_trials, t);
-    }
-    add("IT&E finds a compensatory behaviour in about 10-15 trials or fewer",
-        fmt::format("median trials <= 15 under {} of {} conditions (largest median {:g})", quick,
-                    total, worst_trials),
-        quick == total);
-    add(plan.name == "damage"
-            ? "the gaits found beat the reference gait under every condition, intact included (Fig. 3)"
-            : "IT&E beats the reference gait on every slope, intact and damaged (ED Fig. 3)",
-        fmt::format("median IT&E performance above the reference gait's under {} of {} "
-                    "conditions{}",
-                    beaten, total, missed.empty() ? "" : " (not: " + missed + ")"),
-        beaten == total);
-  }
-  if (plan.name == "descriptors" && s.contains("methods")) {
-    const double ref = s.value("reference_median", 0.0);
-    int above = 0;
-    int total = 0;
-    std::string below;
-    const int last = plan.checkpoints.back();
-    for (const auto& [name, m] : s["methods"].items()) {
-      ++total;
-      const double v = m[fmt::format("median_after_{}", last)].get<double>();
-      if (v > ref) {
-        ++above;
-      } else {
-        below += fmt::format("{}{}", below.empty() ? "" : ", ", name);
-      }
-    }
-    add(fmt::format("IT&E adapts with every alternative descriptor (ED Fig. 4): after {} trials "
-                    "the gaits found beat the reference gait",
-                    last),
-        fmt::format("median above the reference gait's ({:.2f} m) with {} of {} descriptors{}",
-                    ref, above, total, below.empty() ? "" : " (not: " + below + ")"),
-        above == total);
-  }
-  if (plan.name == "knockouts") {
-    const Json& methods = s["methods"];
-    for (int k : plan.checkpoints) {
-      if (!methods.contains("ite")) {
-        break;
-      }
-      const double ite = methods["ite"][fmt::format("median_after_{}", k)].get<double>();
-      for (const auto& [name, m] : methods.items()) {
-        if (name == "ite") {
-          continue;
-        }
-        const double other = m[fmt::format("median_after_{}", k)].get<double>();
-        const double p = m[fmt::format("p_vs_ite_after_{}", k)].get<double>();
-        add(fmt::format("after {} trials, IT&E performs better than {} (ED Fig. 2; p < 0.05)", k,
-                        name),
-            fmt::format("median {:.2f} m vs {:.2f} m, Wilcoxon rank-sum p = {:.3g} (n = {})", ite,
-                        other, p, m["n"].get<int>()),
-            ite > other && p < 0.05);
-      }
-    }
-  }
-  return out;
-}
-
 // ---- the command -------------------------------------------------------------------------------
 
 std::string sanitized(const std::string& name) {
@@ -585,35 +177,8 @@ void run_experiment(const std::string& name, const HexapodExperimentOptions& opt
   if (opt.trials > 0) {
     plan.budget = opt.trials;  // "after 150 trials" then means after the whole, smaller budget
   }
-  if (!opt.only.empty()) {
-    for (const std::string& key : opt.only) {
-      const bool found = std::any_of(plan.conditions.begin(), plan.conditions.end(),
-                                     [&](const Condition& c) { return c.name == key; });
-      if (!found) {
-        std::string names;
-        for (const Condition& c : plan.conditions) {
-          names += fmt::format("{}{}", names.empty() ? "" : ", ", c.name);
-        }
-        throw ConfigError(fmt::format("--only {}: not a condition of {} (expected one of {})",
-                                      key, name, names));
-      }
-    }
-    std::vector<Condition> kept;  // in the plan's order
-    for (const Condition& c : plan.conditions) {
-      if (std::find(opt.only.begin(), opt.only.end(), c.name) != opt.only.end()) {
-        kept.push_back(c);
-      }
-    }
-    plan.conditions = kept;
-  }
-  if (!opt.methods.empty()) {
-    for (const std::string& m : opt.methods) {
-      if (std::find(plan.methods.begin(), plan.methods.end(), m) == plan.methods.end()) {
-        throw ConfigError(fmt::format("--method {}: not a method of ite experiment {}", m, name));
-      }
-    }
-    plan.methods = opt.methods;
-  }
+  ex::select_conditions(plan, opt.only);
+  ex::select_methods(plan, opt.methods);
   std::vector<std::string> map_paths = opt.maps;
   if (map_paths.empty()) {
     map_paths.push_back(default_map_path());
@@ -797,7 +362,7 @@ void run_experiment(const std::string& name, const HexapodExperimentOptions& opt
       return order[cell_key(a->condition, a->method, a->map_index, a->replicate)] <
              order[cell_key(b->condition, b->method, b->map_index, b->replicate)];
     });
-    std::string text = kRawHeader;
+    std::string text = ex::raw_header();
     for (const CellResult* r : sorted) {
       text += raw_row(*r);
     }
@@ -864,10 +429,9 @@ void run_experiment(const std::string& name, const HexapodExperimentOptions& opt
     }
   }
 
-  std::string summary_csv;
-  Json summary = summarise(plan, rows, map_paths, summary_csv);
-  summary["claims"] = claims(plan, summary);
-  write_file_atomically(dir / "summary.csv", summary_csv);
+  const ex::HexapodSummary s = ex::summarise(plan, rows, map_paths);
+  const Json& summary = s.json;
+  write_file_atomically(dir / "summary.csv", s.csv);
   write_file_atomically(dir / "summary.json", summary.dump(2) + "\n");
   run_figure_script("experiment.py", {"--dir", dir.string()});
   if (opt.json) {
