@@ -3,7 +3,7 @@ if(NOT ITE_WITH_ODE)
 endif()
 find_package(MPI REQUIRED COMPONENTS CXX)
 find_package(tomlplusplus REQUIRED)
-add_executable(ite main.cpp eval_command.cpp map_command.cpp map_config.cpp distributed.cpp
+add_executable(ite main.cpp eval_command.cpp map_command.cpp distributed.cpp
                adapt_command.cpp python_figures.cpp plot_command.cpp hexapod_experiments.cpp
                arm_commands.cpp arm_experiment.cpp physics_option.cpp mjcf_commands.cpp
                map_run.cpp cli_checks.cpp)

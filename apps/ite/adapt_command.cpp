@@ -37,6 +37,7 @@
 #include "ite/robots/hexapod/damage.hpp"
 #include "ite/robots/hexapod/evaluator.hpp"
 #include "ite/robots/hexapod/model.hpp"
+#include "ite/robots/hexapod/noise.hpp"
 #include "ite/run/adaptation.hpp"
 
 namespace ite::app {
@@ -440,8 +441,7 @@ void run_adapt(const AdaptOptions& options) {
 }  // namespace
 
 double paper_noise(double value, Rng& rng) {
-  const double noisy = value * (0.95 + 0.1 * rng.normal());
-  return (noisy < 0.0 || noisy > 2.5) ? 0.0 : noisy;
+  return robots::hexapod::paper_noise(value, rng);  // moved to the library (robots/hexapod/noise)
 }
 
 void add_adapt_command(CLI::App& app) {

@@ -9,7 +9,6 @@
 #include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <numbers>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -17,20 +16,15 @@
 #include "apps/ite/cli_checks.hpp"
 #include "apps/ite/commands.hpp"
 #include "apps/ite/distributed.hpp"
-#include "apps/ite/map_config.hpp"
 #include "apps/ite/map_run.hpp"
 #include "apps/ite/mjcf_commands.hpp"
 #include "apps/ite/physics_option.hpp"
 #include "ite/core/atomic_file.hpp"
 #include "ite/core/error.hpp"
 #include "ite/core/parallel.hpp"
-#include "ite/core/version.hpp"
 #include "ite/io/map_io.hpp"
 #include "ite/io/map_text.hpp"
-#include "ite/robots/hexapod/damage.hpp"
-#include "ite/robots/hexapod/descriptor.hpp"
-#include "ite/robots/hexapod/evaluator.hpp"
-#include "ite/robots/hexapod/model.hpp"
+#include "ite/robots/hexapod/controller.hpp"
 #include "ite/robots/registry.hpp"
 #include "ite/run/map_run.hpp"
 #include "ite/sim/physics.hpp"
@@ -40,44 +34,6 @@ namespace ite::app {
 namespace {
 
 namespace hx = ite::robots::hexapod;
-
-/// the hexapod's map trial, with the descriptors that need the trial's telemetry
-class HexapodMapEvaluator final : public qd::Evaluator {
- public:
-  HexapodMapEvaluator(const sim::RobotModel& model, const sim::WorldConfig& world,
-                      const hx::EvalConfig& evaluation, const sim::PlantFactory& factory,
-                      const MapRunConfig& config)
-      : evaluator_(model, world, evaluation, factory),
-        config_(config),
-        spec_(hx::descriptor_spec(config.descriptor)),
-        telemetry_needed_(hx::needs_telemetry(config.descriptor)) {}
-
-  [[nodiscard]] qd::Evaluation evaluate(std::span<const double> genome) override {
-    if (!telemetry_needed_) {
-      return evaluator_.evaluate(genome);
-    }
-    const hx::TrialResult r = evaluator_.run(genome, &telemetry_);
-    qd::Evaluation e;
-    e.fitness = r.fitness_m;
-    e.valid = r.alive();
-    e.reason = r.reason;
-    e.descriptor = r.alive() ? hx::compute_descriptor(config_.descriptor, telemetry_, r,
-                                                      config_.evaluation)
-                             : std::vector<double>(static_cast<std::size_t>(spec_.dims), 0.0);
-    return e;
-  }
-
-  [[nodiscard]] int genome_dim() const override { return hx::kNumParams; }
-
-  [[nodiscard]] int descriptor_dim() const override { return spec_.dims; }
-
- private:
-  hx::HexapodEvaluator evaluator_;
-  hx::Telemetry telemetry_;
-  const MapRunConfig& config_;
-  hx::DescriptorSpec spec_;
-  bool telemetry_needed_{false};
-};
 
 struct MapOptions {
   std::string robot;
@@ -94,128 +50,6 @@ struct MapOptions {
   std::string physics;
   std::string robot_config;
 };
-
-sim::WorldConfig world_of(const MapRunConfig& c) {
-  sim::WorldConfig world;
-  world.slope_rad = c.slope_deg * std::numbers::pi / 180.0;
-  const double dt_2015 = hx::EvalConfig{}.dt_s;
-  if (c.evaluation.dt_s != dt_2015) {
-    world = world.with_contact_time_step(dt_2015, c.evaluation.dt_s);
-  }
-  return world;
-}
-
-io::MapInfo info_of(const MapRunConfig& c) {
-  io::MapInfo info;
-  info.robot = c.robot;
-  info.descriptor = c.descriptor;
-  info.damage = hx::parse_damages(c.damage).to_string();
-  info.emitter = describe_emitter(c);
-  info.code_version = fmt::format("ite {} ({})", ite::version(), ite::git_revision());
-  info.physics = c.physics;
-  info.engine = sim::engine_version(sim::parse_physics(c.physics, "physics"));
-  info.seed = c.seed;
-  info.evaluation = {
-      {"variant", c.evaluation.variant == hx::EvalConfig::Variant::kMapCreation ? "map"
-                                                                                : "adaptation"},
-      {"duration_s", fmt::format("{}", c.evaluation.duration_s)},
-      {"dt_s", fmt::format("{}", c.evaluation.dt_s)},
-      {"slope_deg", fmt::format("{}", c.slope_deg)}};
-  return info;
-}
-
-/// the hexapod's map settings (until the hexapod is a run::Robot of the registry)
-run::MapSettings hexapod_map_settings(const MapRunConfig& config) {
-  run::MapSettings s;
-  const hx::DescriptorSpec spec = hx::descriptor_spec(config.descriptor);
-  s.genome_dim = hx::kNumParams;
-  s.descriptor_dim = spec.grid.lower.size();
-  s.make_cells = [config, spec](int threads) -> qd::CellSpace {
-    // the descriptor's grid, or a CVT over the same box (saved with the map)
-    if (config.cells != "cvt") {
-      return qd::Grid(spec.grid);
-    }
-    qd::CvtConfig cvt;
-    cvt.num_centroids = config.cvt_cells;
-    cvt.num_samples = config.cvt_samples;
-    cvt.lower = spec.grid.lower;
-    cvt.upper = spec.grid.upper;
-    cvt.seed = config.seed;
-    return qd::Cvt::build(cvt, threads);
-  };
-  s.make_emitter = [config] { return make_map_emitter(config, hx::kNumParams); };
-  s.map_elites = config.map_elites;
-  s.evaluations = config.evaluations;
-  s.checkpoint_every = config.checkpoint_every;
-  s.info = info_of(config);
-  s.config_toml = config.to_toml();
-  return s;
-}
-
-void run_map(const MapOptions& opt, Distributed& dist) {
-  const std::filesystem::path dir = opt.resume.empty() ? opt.out : opt.resume;
-  MapRunConfig config;
-  if (!opt.resume.empty()) {
-    // everything comes from the run directory; only the budget and the threads may change
-    if (!opt.config.empty() || opt.seed_given || !opt.descriptor.empty() || !opt.out.empty()
-        || !opt.physics.empty()) {
-      throw ConfigError("ite map --resume DIR: the run's settings come from DIR/config.toml; "
-                        "only --evals and --threads may be given");
-    }
-    load_map_config(dir / "config.toml", config);
-  } else {
-    if (opt.out.empty()) {
-      throw ConfigError("ite map: --out DIR is required (or --resume DIR)");
-    }
-    if (!opt.config.empty()) {
-      load_map_config(opt.config, config);
-    }
-    if (!opt.robot.empty()) {
-      config.robot = opt.robot;
-    }
-    if (!opt.descriptor.empty()) {
-      config.descriptor = opt.descriptor;
-    }
-    if (opt.seed_given) {
-      config.seed = opt.seed;
-    }
-    if (!opt.physics.empty()) {
-      config.physics = opt.physics;
-    }
-    run::require_new_run_dir(dir);
-  }
-  if (opt.evals > 0) {
-    config.evaluations = opt.evals;
-  }
-  if (opt.checkpoint_every > 0) {
-    config.checkpoint_every = opt.checkpoint_every;
-  }
-  if (config.evaluations == 0) {
-    throw ConfigError("ite map: give the budget with --evals N (or map.evaluations in --config)");
-  }
-  config.map_elites.seed = config.seed;
-  config.validate();
-
-  const hx::Damage damage = hx::parse_damages(config.damage);
-  const sim::RobotModel model = hx::build_model(hx::HexapodParams{}, damage);
-  const sim::Physics physics = sim::parse_physics(config.physics, "--physics");
-  const sim::WorldConfig world = physics == sim::Physics::kOde ? world_of(config) : [&] {
-    sim::WorldConfig w;
-    w.slope_rad = config.slope_deg * std::numbers::pi / 180.0;
-    return w;
-  }();
-  const hx::EvalConfig evaluation = config.evaluation.for_physics(physics);
-  const sim::PlantFactory factory = sim::plant_factory(physics);
-  const MapOnlyRobot robot(
-      fmt::format("{} on {} ({})", config.robot, sim::engine_version(physics),
-                  damage.to_string()),
-      hexapod_map_settings(config), [&]() -> std::unique_ptr<qd::Evaluator> {
-        return std::make_unique<HexapodMapEvaluator>(model, world, evaluation, factory, config);
-      });
-  execute_map_run(robot, {.dir = dir, .resume = !opt.resume.empty(), .threads = opt.threads,
-                          .quiet = opt.quiet},
-                  dist);
-}
 
 /// `ite map` for a robot of the registry: flags -> RobotSpec -> make_robot -> MapRun
 void run_robot_map(const MapOptions& opt, const std::string& name, Distributed& dist) {
@@ -398,12 +232,8 @@ void add_map_command(CLI::App& app, Distributed& dist) {
     // a resumed run is the robot's its directory says
     const std::string robot =
         !opt->robot.empty() || opt->resume.empty() ? opt->robot : run_dir_robot(opt->resume);
-    if (robots::knows_robot(robot.empty() ? "hexapod" : robot)) {
-      run_robot_map(*opt, robot.empty() ? "hexapod" : robot, dist);
-      return;
-    }
     // the robots that are not in the registry yet
-    if (is_mjcf_robot(robot)) {
+    if (is_mjcf_robot(robot) && !robots::knows_robot(robot)) {
       if (!opt->descriptor.empty() || !opt->config.empty() || !opt->physics.empty()) {
         throw ConfigError(fmt::format(
             "--robot {}: an MJCF robot's map takes its settings from the robot config "
@@ -423,7 +253,7 @@ void add_map_command(CLI::App& app, Distributed& dist) {
                    dist);
       return;
     }
-    run_map(*opt, dist);
+    run_robot_map(*opt, robot.empty() ? "hexapod" : robot, dist);
   });
 }
 

@@ -4,6 +4,7 @@ add_library(ite_qd
   cma_me_emitter.cpp
   cvt.cpp
   emitter.cpp
+  emitter_config.cpp
   grid.cpp
   iso_line_emitter.cpp
   kd_tree.cpp
@@ -16,4 +17,4 @@ add_library(ite_qd
   state_text.cpp
   stats.cpp)
 add_library(ite::qd ALIAS ite_qd)
-target_link_libraries(ite_qd PUBLIC ite::core Threads::Threads PRIVATE ite_warnings)
+target_link_libraries(ite_qd PUBLIC ite::core Threads::Threads PRIVATE ite_warnings fmt::fmt)

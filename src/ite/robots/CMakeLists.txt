@@ -1,12 +1,19 @@
+find_package(tomlplusplus REQUIRED)
 add_library(ite_hexapod
   hexapod/controller.cpp
   hexapod/descriptor.cpp
+  hexapod/descriptor_evaluator.cpp
   hexapod/damage.cpp
+  hexapod/map_config.cpp
   hexapod/model.cpp
   hexapod/evaluator.cpp
-  hexapod/params_io.cpp)
+  hexapod/noise.cpp
+  hexapod/params_io.cpp
+  hexapod/robot.cpp)
 add_library(ite::hexapod ALIAS ite_hexapod)
-target_link_libraries(ite_hexapod PUBLIC ite::core ite::qd ite::sim PRIVATE ite_warnings fmt::fmt)
+# robot.cpp: the hexapod behind run::Robot (run/robot.hpp: maps from io, adapters from adapt)
+target_link_libraries(ite_hexapod PUBLIC ite::core ite::qd ite::io ite::adapt ite::run ite::sim
+                      PRIVATE ite_warnings fmt::fmt tomlplusplus::tomlplusplus)
 if(ITE_WITH_MUJOCO)
   # users' own legged robots from MJCF (docs/mujoco.md, "Your own robot")
   add_library(ite_mjcf_robot mjcf/robot_config.cpp mjcf/evaluator.cpp)

@@ -7,6 +7,9 @@
 
 #include "ite/core/error.hpp"
 #include "ite/robots/arm/robot.hpp"
+#ifdef ITE_WITH_ODE
+#include "ite/robots/hexapod/robot.hpp"
+#endif
 
 namespace ite::robots {
 
@@ -26,6 +29,9 @@ std::unique_ptr<run::Robot> make(const run::RobotSpec& spec) {
 
 // clang-format off
 constexpr Entry kRobots[] = {
+#ifdef ITE_WITH_ODE
+    {"hexapod", [](std::string_view n) { return n == "hexapod"; }, &make<hexapod::HexapodRobot>},
+#endif
     {"arm", [](std::string_view n) { return n == "arm"; }, &make<arm::ArmRobot>},
 };
 

@@ -1,4 +1,4 @@
-#include "apps/ite/map_config.hpp"
+#include "ite/robots/hexapod/map_config.hpp"
 
 #include <cmath>
 #include <fmt/format.h>
@@ -12,42 +12,12 @@
 #include "ite/robots/hexapod/descriptor.hpp"
 #include "ite/sim/physics.hpp"
 
-namespace ite::app {
-
-namespace hx = ite::robots::hexapod;
+namespace ite::robots::hexapod {
 
 MapRunConfig::MapRunConfig() {
   // the hexapod's displacement can be negative: the QD score counts from -1 m
   map_elites.archive.qd_score_offset = -1.0;
 }
-
-namespace {
-
-void validate_emitter(const EmitterSpec& e, const std::string& section, bool top_level) {
-  const auto fail = [&](const std::string& key, const std::string& value,
-                        const std::string& expected) {
-    throw ConfigError(
-        fmt::format("map config: {}.{} = {}, expected {}", section, key, value, expected));
-  };
-  const bool mutation = e.type == "sampled" || e.type == "polynomial" || e.type == "iso_line";
-  if (!mutation && e.type != "cma_me" && !(top_level && e.type == "multi")) {
-    fail("type", e.type,
-         top_level ? "'sampled', 'polynomial', 'iso_line', 'cma_me' or 'multi'"
-                   : "'sampled', 'polynomial', 'iso_line' or 'cma_me' (a child is not 'multi')");
-  }
-  if (!mutation && e.selector.kind != qd::ParentSelector::kUniform) {
-    fail("selector", "'curiosity'",
-         "'uniform' with type '" + e.type + "' (curiosity selects the parents of sampled, "
-         "polynomial and iso_line)");
-  }
-  e.selector.validate();
-  e.sampled.validate();
-  e.polynomial.validate();
-  e.iso_line.validate();
-  e.cma_me.validate();
-}
-
-}  // namespace
 
 void MapRunConfig::validate() const {
   const auto fail = [](const std::string& field, const std::string& value,
@@ -61,12 +31,12 @@ void MapRunConfig::validate() const {
                                   quote_for_message(robot), quote_for_message(robot)));
   }
   (void)sim::parse_physics(physics, "map config: physics");
-  if (physics == "mujoco" && evaluation.dt_s != robots::hexapod::EvalConfig{}.dt_s) {
+  if (physics == "mujoco" && evaluation.dt_s != EvalConfig{}.dt_s) {
     fail("evaluation.dt_s", fmt::format("{}", evaluation.dt_s),
          "0.015 with physics mujoco (the control step; MuJoCo's own step is 5 ms)");
   }
   try {
-    (void)hx::descriptor_spec(descriptor);
+    (void)descriptor_spec(descriptor);
   } catch (const ConfigError& e) {
     fail("descriptor", descriptor, std::string("a known descriptor: ") + e.what());
   }
@@ -80,25 +50,13 @@ void MapRunConfig::validate() const {
     fail("map.cvt_samples", std::to_string(cvt_samples),
          fmt::format("at least map.cvt_cells = {} (and cvt_cells >= 1)", cvt_cells));
   }
-  validate_emitter(emitter, "emitter", /*top_level=*/true);
-  if (emitter.type == "multi") {
-    if (children.empty()) {
-      fail("emitter.children", "[]", "at least one child emitter ([[emitter.children]] tables)");
-    }
-    for (std::size_t k = 0; k < children.size(); ++k) {
-      validate_emitter(children[k], fmt::format("emitter.children[{}]", k), false);
-    }
-    multi.validate(children.size());
-  } else if (!children.empty()) {
-    fail("emitter.children", fmt::format("{} tables", children.size()),
-         "none unless emitter.type = 'multi'");
-  }
+  emitter.validate();
   if (!std::isfinite(slope_deg) || slope_deg < -20.0 || slope_deg > 20.0) {
     fail("evaluation.slope_deg", fmt::format("{}", slope_deg), "degrees in [-20, 20]");
   }
   map_elites.validate();
   evaluation.validate();
-  (void)hx::parse_damages(damage);
+  (void)parse_damages(damage);
 }
 
 std::string MapRunConfig::to_toml() const {
@@ -122,7 +80,7 @@ std::string MapRunConfig::to_toml() const {
                                               : "elitist"},
                        {"epsilon", map_elites.archive.epsilon},
                        {"qd_score_offset", map_elites.archive.qd_score_offset}});
-  const auto emitter_table = [](const EmitterSpec& e) {
+  const auto emitter_table = [](const qd::EmitterSpec& e) {
     return toml::table{{"type", e.type},
                        {"num_values", e.sampled.num_values},
                        {"mutation_rate", e.sampled.mutation_rate},
@@ -137,18 +95,18 @@ std::string MapRunConfig::to_toml() const {
                        {"max_resamples", static_cast<std::int64_t>(e.cma_me.max_resamples)},
                        {"num_emitters", static_cast<std::int64_t>(e.num_emitters)}};
   };
-  toml::table em = emitter_table(emitter);
-  em.insert("allocation", qd::to_string(multi.allocation));
+  toml::table em = emitter_table(emitter.spec);
+  em.insert("allocation", qd::to_string(emitter.multi.allocation));
   toml::array shares;
-  for (double w : multi.shares) {
+  for (double w : emitter.multi.shares) {
     shares.push_back(w);
   }
   em.insert("shares", shares);
-  em.insert("num_active", static_cast<std::int64_t>(multi.num_active));
-  em.insert("exploration", multi.exploration);
-  if (!children.empty()) {
+  em.insert("num_active", static_cast<std::int64_t>(emitter.multi.num_active));
+  em.insert("exploration", emitter.multi.exploration);
+  if (!emitter.children.empty()) {
     toml::array kids;
-    for (const EmitterSpec& c : children) {
+    for (const qd::EmitterSpec& c : emitter.children) {
       kids.push_back(emitter_table(c));
     }
     em.insert("children", kids);
@@ -159,7 +117,7 @@ std::string MapRunConfig::to_toml() const {
     dmg.push_back(d);
   }
   t.insert("evaluation",
-           toml::table{{"variant", evaluation.variant == hx::EvalConfig::Variant::kMapCreation
+           toml::table{{"variant", evaluation.variant == EvalConfig::Variant::kMapCreation
                                        ? "map"
                                        : "adaptation"},
                        {"duration_s", evaluation.duration_s},
@@ -305,7 +263,7 @@ const std::set<std::string> kEmitterKeys{
 
 /// one emitter's keys from `section` of `l`'s table
 void load_emitter(const Loader& l, const char* section, const std::string& where,
-                  EmitterSpec& e) {
+                  qd::EmitterSpec& e) {
   l.get(section, "type", e.type);
   l.get(section, "num_values", e.sampled.num_values);
   l.get(section, "mutation_rate", e.sampled.mutation_rate);
@@ -386,7 +344,7 @@ void load_map_config(const std::filesystem::path& path, MapRunConfig& c) {
   }
   l.get("archive", "epsilon", c.map_elites.archive.epsilon);
   l.get("archive", "qd_score_offset", c.map_elites.archive.qd_score_offset);
-  load_emitter(l, "emitter", where, c.emitter);
+  load_emitter(l, "emitter", where, c.emitter.spec);
   std::string allocation;
   l.get("emitter", "allocation", allocation);
   if (!allocation.empty()) {
@@ -394,11 +352,11 @@ void load_map_config(const std::filesystem::path& path, MapRunConfig& c) {
       throw ConfigError(fmt::format("{}: emitter.allocation = '{}', expected 'fixed' or 'bandit'",
                                     where, allocation));
     }
-    c.multi.allocation = allocation == "fixed" ? qd::Allocation::kFixed : qd::Allocation::kBandit;
+    c.emitter.multi.allocation = allocation == "fixed" ? qd::Allocation::kFixed : qd::Allocation::kBandit;
   }
-  l.get_reals("emitter", "shares", c.multi.shares);
-  l.get("emitter", "num_active", c.multi.num_active);
-  l.get("emitter", "exploration", c.multi.exploration);
+  l.get_reals("emitter", "shares", c.emitter.multi.shares);
+  l.get("emitter", "num_active", c.emitter.multi.num_active);
+  l.get("emitter", "exploration", c.emitter.multi.exploration);
   if (const toml::node* kids = root["emitter"]["children"].node()) {
     const toml::array* a = kids->as_array();
     if (a == nullptr || !a->is_array_of_tables()) {
@@ -406,14 +364,14 @@ void load_map_config(const std::filesystem::path& path, MapRunConfig& c) {
                                     "([[emitter.children]])",
                                     where, kids->source().begin.line));
     }
-    c.children.clear();
+    c.emitter.children.clear();
     for (std::size_t k = 0; k < a->size(); ++k) {
       const std::string section = fmt::format("emitter.children[{}]", k);
       const Loader child(root, where, section, a->get(k)->as_table());
       child.allow(section.c_str(), kEmitterKeys);
-      EmitterSpec spec;
+      qd::EmitterSpec spec;
       load_emitter(child, section.c_str(), where, spec);
-      c.children.push_back(spec);
+      c.emitter.children.push_back(spec);
     }
   }
   std::string variant;
@@ -424,8 +382,8 @@ void load_map_config(const std::filesystem::path& path, MapRunConfig& c) {
                                     "'adaptation'",
                                     where, variant));
     }
-    c.evaluation.variant = variant == "map" ? hx::EvalConfig::Variant::kMapCreation
-                                            : hx::EvalConfig::Variant::kAdaptation;
+    c.evaluation.variant = variant == "map" ? EvalConfig::Variant::kMapCreation
+                                            : EvalConfig::Variant::kAdaptation;
   }
   l.get("evaluation", "duration_s", c.evaluation.duration_s);
   double dt = c.evaluation.dt_s;
@@ -445,108 +403,4 @@ void load_map_config(const std::filesystem::path& path, MapRunConfig& c) {
   }
 }
 
-namespace {
-
-std::size_t cma_me_count(const EmitterSpec& e, std::size_t batch_size, bool top_level) {
-  if (e.num_emitters != 0) {
-    return e.num_emitters;
-  }
-  if (!top_level) {
-    return 1;
-  }
-  const qd::CmaEs probe(e.cma_me.cma_es(), Eigen::VectorXd::Zero(static_cast<Eigen::Index>(
-                                                e.cma_me.genome_dim)));
-  return std::max<std::size_t>(1, batch_size / probe.lambda());
-}
-
-std::unique_ptr<qd::Emitter> make_single(EmitterSpec e, std::size_t genome_dim,
-                                         std::size_t batch_size, bool top_level) {
-  e.sampled.genome_dim = e.polynomial.genome_dim = e.iso_line.genome_dim = e.cma_me.genome_dim =
-      genome_dim;
-  e.sampled.selector = e.polynomial.selector = e.iso_line.selector = e.selector;
-  if (e.type == "polynomial") {
-    return std::make_unique<qd::PolynomialMutationEmitter>(e.polynomial);
-  }
-  if (e.type == "iso_line") {
-    return std::make_unique<qd::IsoLineEmitter>(e.iso_line);
-  }
-  if (e.type == "cma_me") {
-    const std::size_t n = cma_me_count(e, batch_size, top_level);
-    if (n == 1) {
-      return std::make_unique<qd::CmaMeEmitter>(e.cma_me);
-    }
-    std::vector<std::unique_ptr<qd::Emitter>> many;
-    for (std::size_t k = 0; k < n; ++k) {
-      many.push_back(std::make_unique<qd::CmaMeEmitter>(e.cma_me));
-    }
-    return std::make_unique<qd::MultiEmitter>(qd::MultiEmitterConfig{}, std::move(many));
-  }
-  return std::make_unique<qd::SampledEmitter>(e.sampled);
-}
-
-std::string describe_single(const EmitterSpec& e, std::size_t batch_size, bool top_level) {
-  const std::string selector =
-      e.selector.kind == qd::ParentSelector::kCuriosity
-          ? fmt::format("selector=curiosity, tournament_size={}", e.selector.tournament_size)
-          : "";
-  if (e.type == "cma_me") {
-    const qd::CmaEs probe(e.cma_me.cma_es(), Eigen::VectorXd::Zero(static_cast<Eigen::Index>(
-                                                  e.cma_me.genome_dim)));
-    const std::size_t n = cma_me_count(e, batch_size, top_level);
-    return fmt::format("cma_me(sigma0={}, lambda={}){}", e.cma_me.sigma0, probe.lambda(),
-                       n > 1 ? fmt::format(" x {}", n) : "");
-  }
-  if (e.type == "iso_line") {
-    return fmt::format("iso_line(iso_stddev={}, line_stddev={}{}{})", e.iso_line.iso_stddev,
-                       e.iso_line.line_stddev, selector.empty() ? "" : ", ", selector);
-  }
-  if (e.type == "polynomial") {
-    return fmt::format("polynomial(eta={}, mutation_rate={}{}{})", e.polynomial.eta,
-                       e.polynomial.mutation_rate, selector.empty() ? "" : ", ", selector);
-  }
-  const qd::SampledEmitterConfig defaults{};
-  if (selector.empty() && e.sampled.num_values == defaults.num_values
-      && e.sampled.mutation_rate == defaults.mutation_rate) {
-    return "sampled";  // the paper's (what every map before emitter sets said)
-  }
-  return fmt::format("sampled(num_values={}, mutation_rate={}{}{})", e.sampled.num_values,
-                     e.sampled.mutation_rate, selector.empty() ? "" : ", ", selector);
-}
-
-}  // namespace
-
-std::unique_ptr<qd::Emitter> make_map_emitter(const MapRunConfig& c, std::size_t genome_dim) {
-  const std::size_t batch = c.map_elites.batch_size;
-  if (c.emitter.type != "multi") {
-    return make_single(c.emitter, genome_dim, batch, /*top_level=*/true);
-  }
-  std::vector<std::unique_ptr<qd::Emitter>> children;
-  for (const EmitterSpec& child : c.children) {
-    children.push_back(make_single(child, genome_dim, batch, /*top_level=*/false));
-  }
-  return std::make_unique<qd::MultiEmitter>(c.multi, std::move(children));
-}
-
-std::string describe_emitter(const MapRunConfig& c) {
-  const std::size_t batch = c.map_elites.batch_size;
-  if (c.emitter.type != "multi") {
-    return describe_single(c.emitter, batch, /*top_level=*/true);
-  }
-  std::string allocation = qd::to_string(c.multi.allocation);
-  if (c.multi.allocation == qd::Allocation::kBandit) {
-    allocation += fmt::format(" num_active={} exploration={}", c.multi.num_active,
-                              c.multi.exploration);
-  } else if (!c.multi.shares.empty()) {
-    allocation += " shares=";
-    for (std::size_t k = 0; k < c.multi.shares.size(); ++k) {
-      allocation += fmt::format("{}{}", k == 0 ? "" : ":", c.multi.shares[k]);
-    }
-  }
-  std::string kids;
-  for (const EmitterSpec& child : c.children) {
-    kids += (kids.empty() ? "" : ", ") + describe_single(child, batch, /*top_level=*/false);
-  }
-  return fmt::format("multi({}: {})", allocation, kids);
-}
-
-}  // namespace ite::app
+}  // namespace ite::robots::hexapod

@@ -1,0 +1,65 @@
+#pragma once
+
+// Which emitter a map run uses, with its settings: the `[emitter]` table of a map config
+// (configs/map_hexapod.toml, docs/map_building.md), for any robot. The TOML is read by the
+// robot's map config; this is the robot-independent part: the settings, their checks, the
+// emitter they make and the name the map header records.
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ite/qd/cma_me_emitter.hpp"
+#include "ite/qd/emitter.hpp"
+#include "ite/qd/iso_line_emitter.hpp"
+#include "ite/qd/multi_emitter.hpp"
+#include "ite/qd/polynomial_emitter.hpp"
+#include "ite/qd/sampled_emitter.hpp"
+#include "ite/qd/selection.hpp"
+
+namespace ite::qd {
+
+/// One emitter: the `[emitter]` table, or one of its `[[emitter.children]]`. Only the settings
+/// of `type` are used; `genome_dim` and `selector` of the per-type configs are set by
+/// `make_emitter`.
+struct EmitterSpec {
+  std::string type{"sampled"};  ///< sampled | polynomial | iso_line | cma_me (| multi: top only)
+  SampledEmitterConfig sampled{};
+  PolynomialEmitterConfig polynomial{};
+  IsoLineEmitterConfig iso_line{};
+  CmaMeEmitterConfig cma_me{};
+  /// cma_me: independent CMA-ME emitters sharing each batch equally (pyribs runs several);
+  /// 0: batch_size / lambda (at least 1) in [emitter], 1 in a child
+  std::size_t num_emitters{0};
+  /// parent selection of sampled, polynomial and iso_line (copied into their configs)
+  SelectorConfig selector{};
+};
+
+/// The emitter of a map run: one emitter (`spec`), or, with `spec.type` = "multi", the
+/// `children` side by side (`MultiEmitter` with `multi`). Defaults: the paper's sampled
+/// emitter (Cully et al. 2015).
+struct EmitterConfig {
+  EmitterSpec spec{};                 ///< the `[emitter]` table's own keys
+  MultiEmitterConfig multi{};         ///< type multi: how the children share the batches
+  std::vector<EmitterSpec> children;  ///< type multi: `[[emitter.children]]`, at least one
+
+  /// @throws ite::ConfigError "map config: emitter.KEY = VALUE, expected ..." (or
+  ///         emitter.children[K].KEY) naming the field, its value and the expectation
+  void validate() const;
+};
+
+/// Builds the configured emitter.
+/// @param genome_dim the robot's genes (36 for the hexapod)
+/// @param batch_size the MAP-Elites batch (cma_me without num_emitters: batch_size / lambda
+///        emitters)
+/// @throws ite::ConfigError when the settings are invalid
+[[nodiscard]] std::unique_ptr<Emitter> make_emitter(const EmitterConfig& config,
+                                                    std::size_t genome_dim,
+                                                    std::size_t batch_size);
+
+/// @returns the emitter as the map header records it: "sampled" (the paper's, with its default
+///          settings), e.g. "cma_me(sigma0=0.1, lambda=14) x 28" or
+///          "multi(bandit num_active=1 exploration=1: iso_line(...), cma_me(...))"
+[[nodiscard]] std::string describe_emitter(const EmitterConfig& config, std::size_t batch_size);
+
+}  // namespace ite::qd
