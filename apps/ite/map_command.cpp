@@ -232,27 +232,6 @@ void add_map_command(CLI::App& app, Distributed& dist) {
     // a resumed run is the robot's its directory says
     const std::string robot =
         !opt->robot.empty() || opt->resume.empty() ? opt->robot : run_dir_robot(opt->resume);
-    // the robots that are not in the registry yet
-    if (is_mjcf_robot(robot) && !robots::knows_robot(robot)) {
-      if (!opt->descriptor.empty() || !opt->config.empty() || !opt->physics.empty()) {
-        throw ConfigError(fmt::format(
-            "--robot {}: an MJCF robot's map takes its settings from the robot config "
-            "(--descriptor, --config and --physics do not apply: duty factors, MuJoCo)",
-            robot));
-      }
-      run_mjcf_map(MjcfMapOptions{.robot = robot,
-                                  .robot_config = opt->robot_config,
-                                  .evals = opt->evals,
-                                  .threads = opt->threads,
-                                  .seed = opt->seed,
-                                  .seed_given = opt->seed_given,
-                                  .out = opt->out,
-                                  .resume = opt->resume,
-                                  .quiet = opt->quiet,
-                                  .checkpoint_every = opt->checkpoint_every},
-                   dist);
-      return;
-    }
     run_robot_map(*opt, robot.empty() ? "hexapod" : robot, dist);
   });
 }

@@ -163,19 +163,4 @@ void execute_map_run(const run::Robot& robot, const MapCliRun& cli, Distributed&
   }
 }
 
-void MapOnlyRobot::check_map(const io::MapFile& map, const std::string& where) const {
-  if (map.info.robot != name()) {
-    throw ConfigError(
-        fmt::format("{}: a map of the {} robot, expected {}", where, map.info.robot, name()));
-  }
-}
-
-adapt::Repertoire MapOnlyRobot::repertoire(const io::MapFile& /*map*/) const {
-  throw ConfigError(name() + ": no adaptation through MapOnlyRobot (maps only)");
-}
-
-run::AdaptationSettings MapOnlyRobot::adaptation_settings() const {
-  throw ConfigError(name() + ": no adaptation through MapOnlyRobot (maps only)");
-}
-
 }  // namespace ite::app

@@ -40,46 +40,4 @@ struct MapCliRun {
 ///         after writing the checkpoint when `map_stop_flag()` was set
 void execute_map_run(const run::Robot& robot, const MapCliRun& run, Distributed& dist);
 
-/// A robot known only by its map settings and evaluator: the hexapod's and the MJCF robots' map
-/// runs until they are `run::Robot`s of the registry (robots::make_robot). Maps only.
-class MapOnlyRobot final : public run::Robot {
- public:
-  using MakeEvaluator = std::function<std::unique_ptr<qd::Evaluator>()>;
-
-  MapOnlyRobot(std::string description, run::MapSettings settings, MakeEvaluator make_evaluator)
-      : description_(std::move(description)),
-        settings_(std::move(settings)),
-        make_evaluator_(std::move(make_evaluator)) {}
-
-  [[nodiscard]] std::string name() const override { return settings_.info.robot; }
-
-  [[nodiscard]] std::string condition() const override { return settings_.info.damage; }
-
-  [[nodiscard]] std::string description() const override { return description_; }
-
-  [[nodiscard]] std::size_t genome_dim() const override { return settings_.genome_dim; }
-
-  [[nodiscard]] std::size_t descriptor_dim() const override { return settings_.descriptor_dim; }
-
-  [[nodiscard]] std::unique_ptr<qd::Evaluator> make_evaluator() const override {
-    return make_evaluator_();
-  }
-
-  [[nodiscard]] run::MapSettings map_settings() const override { return settings_; }
-
-  /// @throws ite::ConfigError when the map is another robot's
-  void check_map(const io::MapFile& map, const std::string& where) const override;
-
-  /// @throws ite::ConfigError: maps only
-  [[nodiscard]] adapt::Repertoire repertoire(const io::MapFile& map) const override;
-
-  /// @throws ite::ConfigError: maps only
-  [[nodiscard]] run::AdaptationSettings adaptation_settings() const override;
-
- private:
-  std::string description_;
-  run::MapSettings settings_;
-  MakeEvaluator make_evaluator_;
-};
-
 }  // namespace ite::app

@@ -26,26 +26,6 @@ void run_mjcf_eval(const std::string& robot,
                    int threads,
                    bool json);
 
-struct MjcfMapOptions {
-  std::string robot;         ///< "mjcf:FILE.xml"; on --resume, checked against the run's
-  std::string robot_config;  ///< default FILE.toml beside the MJCF
-  std::uint64_t evals{0};
-  int threads{0};
-  std::uint64_t seed{0};
-  bool seed_given{false};
-  std::string out;
-  std::string resume;
-  bool quiet{false};
-  int checkpoint_every{0};
-};
-
-/// `ite map --robot mjcf:FILE.xml [--robot-config FILE.toml] --evals N --out DIR [--seed S]`
-/// (or `--resume DIR`): MAP-Elites with the paper's settings on a grid of 5 duty-factor bins per
-/// foot, with the hexapod's checkpoints, progress, stats.csv and MPI (apps/ite/map_run.hpp);
-/// writes a map directory (docs/map_format.md; robot = "mjcf:FILE.xml", physics = "mujoco").
-/// A resumed run refuses an MJCF or robot config that changed since it started.
-void run_mjcf_map(const MjcfMapOptions& options, Distributed& dist);
-
 /// One simulated trial of the robot `ite adapt` adapts.
 struct SimulatedTrial {
   double measured{0.0};           ///< the performance (m along the forward axis); 0 if invalid
@@ -54,6 +34,8 @@ struct SimulatedTrial {
 
 /// A user's MJCF robot as `ite adapt` simulates it: damaged (--damage missing:BODY |
 /// unpowered:ACTUATOR), on its slope, on MuJoCo; the robot settles once on construction.
+/// A thin wrapper of `robots::make_robot` (robots/mjcf/robot.hpp) and its evaluator, until
+/// `ite adapt` runs every robot through run_adaptation.
 class MjcfAdaptRobot {
  public:
   /// @param robot "mjcf:FILE.xml"; @param robot_config default FILE.toml beside the MJCF

@@ -15,7 +15,8 @@ endif()
 add_library(ite_robots robots/registry.cpp)
 add_library(ite::robots ALIAS ite_robots)
 target_link_libraries(ite_robots PUBLIC ite::run PRIVATE ite::arm
-                      $<$<BOOL:${ITE_WITH_ODE}>:ite::hexapod> ite_warnings fmt::fmt)
+                      $<$<BOOL:${ITE_WITH_ODE}>:ite::hexapod>
+                      $<$<BOOL:${ITE_WITH_MUJOCO}>:ite::mjcf_robot> ite_warnings fmt::fmt)
 target_compile_definitions(ite_robots PRIVATE $<$<BOOL:${ITE_WITH_ODE}>:ITE_WITH_ODE=1>
                            $<$<BOOL:${ITE_WITH_MUJOCO}>:ITE_WITH_MUJOCO=1>)
 add_subdirectory(experiments)  # the paper's experiments, on the robots of the registry

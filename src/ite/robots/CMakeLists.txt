@@ -16,8 +16,9 @@ target_link_libraries(ite_hexapod PUBLIC ite::core ite::qd ite::io ite::adapt it
                       PRIVATE ite_warnings fmt::fmt tomlplusplus::tomlplusplus)
 if(ITE_WITH_MUJOCO)
   # users' own legged robots from MJCF (docs/mujoco.md, "Your own robot")
-  add_library(ite_mjcf_robot mjcf/robot_config.cpp mjcf/evaluator.cpp)
+  add_library(ite_mjcf_robot mjcf/robot_config.cpp mjcf/model.cpp mjcf/evaluator.cpp
+              mjcf/robot.cpp)
   add_library(ite::mjcf_robot ALIAS ite_mjcf_robot)
-  target_link_libraries(ite_mjcf_robot PUBLIC ite::core ite::qd ite::io ite::sim ite::hexapod
-                        PRIVATE ite_warnings fmt::fmt)
+  target_link_libraries(ite_mjcf_robot PUBLIC ite::core ite::qd ite::io ite::adapt ite::run
+                        ite::sim ite::hexapod PRIVATE ite_warnings fmt::fmt tomlplusplus::tomlplusplus)
 endif()

@@ -10,6 +10,9 @@
 #ifdef ITE_WITH_ODE
 #include "ite/robots/hexapod/robot.hpp"
 #endif
+#ifdef ITE_WITH_MUJOCO
+#include "ite/robots/mjcf/robot.hpp"
+#endif
 
 namespace ite::robots {
 
@@ -27,12 +30,23 @@ std::unique_ptr<run::Robot> make(const run::RobotSpec& spec) {
   return std::make_unique<R>(spec);
 }
 
+[[maybe_unused]] std::unique_ptr<run::Robot> without_mujoco(const run::RobotSpec& spec) {
+  throw ConfigError("--robot " + spec.name + ": this ite was built without MuJoCo");
+}
+
 // clang-format off
 constexpr Entry kRobots[] = {
 #ifdef ITE_WITH_ODE
     {"hexapod", [](std::string_view n) { return n == "hexapod"; }, &make<hexapod::HexapodRobot>},
 #endif
     {"arm", [](std::string_view n) { return n == "arm"; }, &make<arm::ArmRobot>},
+#ifdef ITE_WITH_MUJOCO
+    {"mjcf:FILE.xml", [](std::string_view n) { return n.starts_with("mjcf:"); },
+     &make<mjcf::MjcfRobot>},
+#else
+    // known, to say why it cannot be made; not in robot_names()
+    {"", [](std::string_view n) { return n.starts_with("mjcf:"); }, &without_mujoco},
+#endif
 };
 
 // clang-format on
@@ -68,7 +82,9 @@ bool knows_robot(const std::string& name) {
 std::vector<std::string> robot_names() {
   std::vector<std::string> names;
   for (const Entry& e : kRobots) {
-    names.emplace_back(e.name);
+    if (*e.name != '\0') {
+      names.emplace_back(e.name);
+    }
   }
   return names;
 }

@@ -8,7 +8,7 @@ endif()
 if(ITE_WITH_MUJOCO)
   # MuJoCo stays inside sim/: its headers are private to this target
   target_sources(ite_sim PRIVATE mujoco/mjcf.cpp mujoco/mujoco_plant.cpp mujoco/bare_loop.cpp
-              mujoco/mjcf_robot.cpp)
+              mujoco/mjcf_simulation.cpp)
   target_link_libraries(ite_sim PRIVATE mujoco::mujoco)
   target_compile_definitions(ite_sim PUBLIC ITE_WITH_MUJOCO=1)
 endif()

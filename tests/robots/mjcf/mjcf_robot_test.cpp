@@ -23,12 +23,11 @@
 namespace ite::robots::mjcf {
 namespace {
 
-using sim::mujoco::MjcfRobot;
 using ::testing::HasSubstr;
 
 const std::filesystem::path kExamples = std::filesystem::path(ITE_TEST_DATA_DIR) / "../../examples";
 
-sim::mujoco::MjcfRobotConfig quadruped_config() {
+MjcfRobotConfig quadruped_config() {
   return load_robot_config(kExamples / "quadruped.toml");
 }
 
@@ -71,14 +70,14 @@ void expect_config_error(const std::string& from,
                          const std::string& to,
                          const std::string& message) {
   const auto path = edited_config(from, to);
-  EXPECT_THAT([&] { const MjcfRobot robot(load_robot_config(path, kExamples / "quadruped.xml")); },
+  EXPECT_THAT([&] { const MjcfModel robot(load_robot_config(path, kExamples / "quadruped.xml")); },
               ::testing::ThrowsMessage<ConfigError>(HasSubstr(message)))
       << from << " -> " << to;
   std::filesystem::remove(path);
 }
 
 TEST(MjcfRobotConfigTest, ExampleQuadrupedLoads) {
-  const MjcfRobot robot(quadruped_config());
+  const MjcfModel robot(quadruped_config());
   EXPECT_EQ(robot.config().genome_dim(), 24);
   EXPECT_EQ(robot.config().num_feet(), 4);
   EXPECT_EQ(robot.drives().size(), 8U);
@@ -108,7 +107,7 @@ TEST(MjcfRobotConfigTest, BadNamesAndCountsNameTheCulprit) {
 }
 
 TEST(MjcfRobotConfigTest, WrittenConfigLoadsBackTheSame) {
-  sim::mujoco::MjcfRobotConfig c = quadruped_config();
+  MjcfRobotConfig c = quadruped_config();
   c.model_path = std::filesystem::absolute(c.model_path);
   c.signals[1].ctrl_lower = -0.25;  // an explicit range, written and read back
   c.signals[1].ctrl_upper = 0.5;
@@ -116,7 +115,7 @@ TEST(MjcfRobotConfigTest, WrittenConfigLoadsBackTheSame) {
   const auto path = std::filesystem::temp_directory_path()
                     / ("ite_mjcf_robot_test_round_" + std::to_string(getpid()) + ".toml");
   std::ofstream(path) << robot_config_to_toml(c);
-  const sim::mujoco::MjcfRobotConfig back = load_robot_config(path);
+  const MjcfRobotConfig back = load_robot_config(path);
   std::filesystem::remove(path);
   EXPECT_EQ(back.model_path, c.model_path);
   EXPECT_EQ(back.base_body, c.base_body);
@@ -143,7 +142,7 @@ TEST(MjcfRobotConfigTest, RobotFlagNeedsTheMjcfPrefix) {
 }
 
 TEST(MjcfEvaluatorTest, StillControllerStandsOnAllFourFeet) {
-  const MjcfRobot robot(quadruped_config());
+  const MjcfModel robot(quadruped_config());
   MjcfEvaluator e(robot);
   std::vector<double> still(24, 0.5);
   for (std::size_t g = 0; g < 8; ++g) {
@@ -158,7 +157,7 @@ TEST(MjcfEvaluatorTest, StillControllerStandsOnAllFourFeet) {
 }
 
 TEST(MjcfEvaluatorTest, TrialsAreDeterministicAcrossEvaluatorsAndThreads) {
-  const MjcfRobot robot(quadruped_config());
+  const MjcfModel robot(quadruped_config());
   Rng rng(7);
   std::vector<double> genome(24);
   for (double& v : genome) {
@@ -167,7 +166,7 @@ TEST(MjcfEvaluatorTest, TrialsAreDeterministicAcrossEvaluatorsAndThreads) {
   MjcfEvaluator a(robot);
   const auto first = a.run(genome);
   const auto again = a.run(genome);
-  sim::mujoco::MjcfTrial other;
+  MjcfTrial other;
   std::thread([&] {
     MjcfEvaluator b(robot);
     other = b.run(genome);
@@ -179,7 +178,7 @@ TEST(MjcfEvaluatorTest, TrialsAreDeterministicAcrossEvaluatorsAndThreads) {
 
 TEST(MjcfEvaluatorTest, SomeGridControllerWalksTheQuadrupedForward) {
   // the best of 200 random grid controllers walks forward, and does so again when re-run
-  const MjcfRobot robot(quadruped_config());
+  const MjcfModel robot(quadruped_config());
   MjcfEvaluator e(robot);
   const auto [best, best_genome] = best_random_grid_controller(e, 200, 20150527);
   std::printf("best of 200: %.3f m\n", best);
@@ -190,8 +189,8 @@ TEST(MjcfEvaluatorTest, SomeGridControllerWalksTheQuadrupedForward) {
 TEST(MjcfEvaluatorTest, MissingLegsFootNeverTouchesTheGround) {
   auto config = quadruped_config();
   config.missing_bodies = {"fl_thigh"};
-  const MjcfRobot damaged(config);
-  const MjcfRobot intact(quadruped_config());
+  const MjcfModel damaged(config);
+  const MjcfModel intact(quadruped_config());
   MjcfEvaluator e(damaged);
   std::vector<double> genome(24, 0.5);
   for (std::size_t g = 0; g < 8; ++g) {
@@ -206,15 +205,15 @@ TEST(MjcfEvaluatorTest, MissingLegsFootNeverTouchesTheGround) {
   const auto standing = ei.run(genome);
   EXPECT_GT(standing.duty_factors[0], 0.95) << "intact, the same foot stands";
   config.missing_bodies = {"tail"};
-  EXPECT_THAT([&] { const MjcfRobot r(config); },
+  EXPECT_THAT([&] { const MjcfModel r(config); },
               ::testing::ThrowsMessage<ConfigError>(HasSubstr("unknown body 'tail'")));
 }
 
 TEST(MjcfEvaluatorTest, UnpoweredActuatorsExertNothing) {
   auto config = quadruped_config();
-  const MjcfRobot intact(config);
+  const MjcfModel intact(config);
   config.unpowered_actuators = {"fl_knee"};
-  const MjcfRobot one(config);
+  const MjcfModel one(config);
   const mjModel* mi = intact.model().get();
   const mjModel* mo = one.model().get();
   const int knee = mj_name2id(mo, mjOBJ_ACTUATOR, "fl_knee");
@@ -239,30 +238,30 @@ TEST(MjcfEvaluatorTest, UnpoweredActuatorsExertNothing) {
       config.unpowered_actuators.push_back(a);
     }
   }
-  const MjcfRobot limp(config);
+  const MjcfModel limp(config);
   MjcfEvaluator el(limp);
   const auto t = el.run(best_genome);
   ASSERT_TRUE(t.valid) << t.reason;
   EXPECT_LT(std::abs(t.fitness_m), 0.05) << "intact the gait walks " << best << " m";
   config.unpowered_actuators = {"fl_hipp"};
-  EXPECT_THAT([&] { const MjcfRobot r(config); },
+  EXPECT_THAT([&] { const MjcfModel r(config); },
               ::testing::ThrowsMessage<ConfigError>(HasSubstr("unknown actuator 'fl_hipp'")));
 }
 
 TEST(MjcfEvaluatorTest, SlopeTiltsGravityBackAlongTheForwardAxis) {
   auto config = quadruped_config();
-  const MjcfRobot flat(config);
+  const MjcfModel flat(config);
   const double* g0 = flat.model().get()->opt.gravity;
   const double g = std::sqrt(g0[0] * g0[0] + g0[1] * g0[1] + g0[2] * g0[2]);
   config.slope_rad = 0.2;  // uphill along +x
-  const MjcfRobot up(config);
+  const MjcfModel up(config);
   const double* gu = up.model().get()->opt.gravity;
   EXPECT_NEAR(gu[0], -g * std::sin(0.2), 1e-12);
   EXPECT_NEAR(gu[1], 0.0, 1e-12);
   EXPECT_NEAR(gu[2], -g * std::cos(0.2), 1e-12);
   config.forward_axis = {0.0, 2.0, 0.0};  // not normalised: only its direction counts
   config.slope_rad = -0.1;
-  const MjcfRobot down(config);
+  const MjcfModel down(config);
   const double* gd = down.model().get()->opt.gravity;
   EXPECT_NEAR(gd[0], 0.0, 1e-12);
   EXPECT_NEAR(gd[1], g * std::sin(0.1), 1e-12) << "downhill: gravity pulls forward";
@@ -270,7 +269,7 @@ TEST(MjcfEvaluatorTest, SlopeTiltsGravityBackAlongTheForwardAxis) {
   // standing still (alpha = 0) on a steep slope the robot slides or tips back, not forward
   config.forward_axis = {1.0, 0.0, 0.0};
   config.slope_rad = 0.5;
-  const MjcfRobot steep(config);
+  const MjcfModel steep(config);
   MjcfEvaluator e(steep);
   std::vector<double> still(24, 0.5);
   for (std::size_t k = 0; k < 8; ++k) {
@@ -280,7 +279,7 @@ TEST(MjcfEvaluatorTest, SlopeTiltsGravityBackAlongTheForwardAxis) {
   ASSERT_TRUE(t.valid) << t.reason;
   EXPECT_LE(t.fitness_m, 0.0);
   config.slope_rad = 1.0;
-  EXPECT_THAT([&] { const MjcfRobot r(config); },
+  EXPECT_THAT([&] { const MjcfModel r(config); },
               ::testing::ThrowsMessage<ConfigError>(HasSubstr("expected within +-pi/4")));
 }
 

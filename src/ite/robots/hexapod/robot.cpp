@@ -144,14 +144,14 @@ run::MapSettings HexapodRobot::map_settings() const {
   return s;
 }
 
-void HexapodRobot::check_map(const io::MapFile& map, const std::string& path) const {
+void HexapodRobot::check_map(const io::MapFile& map, const std::string& where) const {
   if (map.info.robot != "hexapod" || map.genome_dim != static_cast<std::size_t>(kNumParams)) {
-    throw ConfigError(fmt::format("--map {}: a {} map with {} parameters; ite adapt drives the "
+    throw ConfigError(fmt::format("{}: a {} map with {} parameters; ite adapt drives the "
                                   "hexapod (36 parameters)",
-                                  path, map.info.robot, map.genome_dim));
+                                  where, map.info.robot, map.genome_dim));
   }
   if (map.elites.empty()) {
-    throw ConfigError(fmt::format("--map {}: the map has no entries", path));
+    throw ConfigError(fmt::format("{}: the map has no entries", where));
   }
 }
 

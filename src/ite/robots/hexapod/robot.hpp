@@ -46,9 +46,9 @@ class HexapodRobot final : public run::Robot {
   /// and MAP-Elites settings, the map header of `ite map`, the resolved config.
   [[nodiscard]] run::MapSettings map_settings() const override;
 
-  /// @throws ite::ConfigError "--map PATH: a ROBOT map with N parameters; ite adapt drives the
-  ///         hexapod (36 parameters)", or "--map PATH: the map has no entries"
-  void check_map(const io::MapFile& map, const std::string& path) const override;
+  /// @throws ite::ConfigError "WHERE: a ROBOT map with N parameters; ite adapt drives the
+  ///         hexapod (36 parameters)", or "WHERE: the map has no entries"
+  void check_map(const io::MapFile& map, const std::string& where) const override;
 
   /// the map's entries, prior = their fitness (M-BOA)
   /// @throws std::invalid_argument as `adapt::Repertoire::from_elites`

@@ -7,10 +7,10 @@
 
 namespace ite::robots::mjcf {
 
-MjcfEvaluator::MjcfEvaluator(const sim::mujoco::MjcfRobot& robot)
+MjcfEvaluator::MjcfEvaluator(const MjcfModel& robot)
     : robot_(robot), runner_(robot), signals_(robot.config().signals.size()) {}
 
-sim::mujoco::MjcfTrial MjcfEvaluator::run(std::span<const double> genome,
+MjcfTrial MjcfEvaluator::run(std::span<const double> genome,
                                           std::vector<double>* qpos_trace) {
   ITE_CHECK(static_cast<int>(genome.size()) == genome_dim(),
             fmt::format("MjcfEvaluator::run: {} values, expected {} (3 per signal group)",
@@ -23,7 +23,7 @@ sim::mujoco::MjcfTrial MjcfEvaluator::run(std::span<const double> genome,
 }
 
 qd::Evaluation MjcfEvaluator::evaluate(std::span<const double> genome) {
-  const sim::mujoco::MjcfTrial t = run(genome);
+  const MjcfTrial t = run(genome);
   qd::Evaluation e;
   e.valid = t.valid;
   e.reason = t.reason;

@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "ite/qd/evaluator.hpp"
-#include "ite/sim/mujoco/mjcf_robot.hpp"
+#include "ite/robots/mjcf/model.hpp"
 
 namespace ite::robots::mjcf {
 
@@ -15,13 +15,14 @@ class MjcfEvaluator final : public qd::Evaluator {
  public:
   /// @param robot kept by reference: it must outlive the evaluator
   /// @throws ite::SimError if the robot cannot settle
-  explicit MjcfEvaluator(const sim::mujoco::MjcfRobot& robot);
+  explicit MjcfEvaluator(const MjcfModel& robot);
 
   /// @throws std::invalid_argument on a wrong count or a value outside [0, 1]
   /// @param qpos_trace as MjcfTrialRunner::run's
-  [[nodiscard]] sim::mujoco::MjcfTrial run(std::span<const double> genome,
-                                           std::vector<double>* qpos_trace = nullptr);
+  [[nodiscard]] MjcfTrial run(std::span<const double> genome,
+                              std::vector<double>* qpos_trace = nullptr);
 
+  /// valid trials: fitness and duty factors; invalid ones: the descriptor is zeros
   [[nodiscard]] qd::Evaluation evaluate(std::span<const double> genome) override;
 
   [[nodiscard]] int genome_dim() const override { return robot_.config().genome_dim(); }
@@ -29,9 +30,9 @@ class MjcfEvaluator final : public qd::Evaluator {
   [[nodiscard]] int descriptor_dim() const override { return robot_.config().num_feet(); }
 
  private:
-  const sim::mujoco::MjcfRobot& robot_;
-  sim::mujoco::MjcfTrialRunner runner_;
-  std::vector<sim::mujoco::MjcfTrialRunner::Signal> signals_;
+  const MjcfModel& robot_;
+  MjcfTrialRunner runner_;
+  std::vector<MjcfTrialRunner::Signal> signals_;
 };
 
 }  // namespace ite::robots::mjcf

@@ -15,7 +15,7 @@ namespace {
 /// The one field list of a robot config (docs/mujoco.md, "Your own robot"): defaults are
 /// `MjcfRobotConfig`'s, `model` is the MJCF as written (relative to the config file).
 template <typename Archive>
-void visit_fields(Archive& a, sim::mujoco::MjcfRobotConfig& c, std::string& model,
+void visit_fields(Archive& a, MjcfRobotConfig& c, std::string& model,
                   bool model_required) {
   a.field("model", model, {.required = model_required, .note = "the MJCF file"});
   a.field("base_body", c.base_body, {.required = true});
@@ -27,7 +27,7 @@ void visit_fields(Archive& a, sim::mujoco::MjcfRobotConfig& c, std::string& mode
   a.field("settle_s", c.settle_s);
   a.tables(
       "signal", c.signals,
-      [](Archive& s, sim::mujoco::SignalGroup& g, std::size_t index) {
+      [](Archive& s, SignalGroup& g, std::size_t index) {
         if (g.name.empty()) {
           g.name = fmt::format("signal {}", index);
         }
@@ -62,23 +62,23 @@ std::filesystem::path parse_robot_flag(std::string_view value) {
   return std::filesystem::path(std::string(value.substr(kPrefix.size())));
 }
 
-sim::mujoco::MjcfRobotConfig load_robot_config(const std::filesystem::path& path,
+MjcfRobotConfig load_robot_config(const std::filesystem::path& path,
                                                const std::filesystem::path& model_override) {
-  sim::mujoco::MjcfRobotConfig c;
+  MjcfRobotConfig c;
   c.source = path.string();
   std::string model;
-  io::read_toml_file(path, c, [&](io::TomlReader& r, sim::mujoco::MjcfRobotConfig& config) {
+  io::read_toml_file(path, c, [&](io::TomlReader& r, MjcfRobotConfig& config) {
     visit_fields(r, config, model, model_override.empty());
   });
   c.model_path = !model_override.empty() ? model_override : path.parent_path() / model;
   return c;
 }
 
-std::string robot_config_to_toml(const sim::mujoco::MjcfRobotConfig& config) {
+std::string robot_config_to_toml(const MjcfRobotConfig& config) {
   std::string model = config.model_path.string();
   return io::write_toml(
       config,
-      [&](io::TomlWriter& w, sim::mujoco::MjcfRobotConfig& c) {
+      [&](io::TomlWriter& w, MjcfRobotConfig& c) {
         visit_fields(w, c, model, true);
       },
       "# ite: an MJCF robot's config (docs/mujoco.md, \"Your own robot\")\n");

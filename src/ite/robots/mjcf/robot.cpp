@@ -1,0 +1,331 @@
+#include "ite/robots/mjcf/robot.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include "ite/core/error.hpp"
+#include "ite/core/version.hpp"
+#include "ite/qd/grid.hpp"
+#include "ite/qd/sampled_emitter.hpp"
+#include "ite/robots/mjcf/evaluator.hpp"
+#include "ite/sim/physics.hpp"
+
+namespace ite::robots::mjcf {
+
+namespace {
+
+bool is_mjcf_name(const std::string& robot) { return robot.rfind("mjcf:", 0) == 0; }
+
+/// the robot config a spec names: its own, or FILE.toml beside FILE.xml
+std::filesystem::path robot_config_path(const std::string& robot,
+                                        const std::filesystem::path& robot_config) {
+  if (!robot_config.empty()) {
+    return robot_config;
+  }
+  std::filesystem::path config = parse_robot_flag(robot);
+  config.replace_extension(".toml");
+  return config;
+}
+
+MjcfRobotConfig load_robot_config_file(const std::string& robot,
+                                       const std::filesystem::path& config) {
+  if (!std::filesystem::exists(config)) {
+    throw ConfigError(fmt::format("--robot {}: no robot config {} (give --robot-config FILE.toml)",
+                                  robot, config.string()));
+  }
+  return load_robot_config(config, parse_robot_flag(robot));
+}
+
+/// the spec's fields that an MJCF robot does not have
+void refuse_inapplicable(const run::RobotSpec& spec) {
+  if (!spec.physics.empty() && spec.physics != "mujoco") {
+    throw ConfigError(fmt::format("--physics {}: an MJCF robot ({}) is simulated with mujoco",
+                                  spec.physics, spec.name));
+  }
+  if (!spec.descriptor.empty() && spec.descriptor != "duty") {
+    throw ConfigError(fmt::format("--descriptor {}: an MJCF robot's ({}) descriptor is the duty "
+                                  "factor of each foot (duty)",
+                                  spec.descriptor, spec.name));
+  }
+  if (!spec.variant.empty() && spec.variant != "map" && spec.variant != "adaptation") {
+    throw ConfigError(fmt::format("variant '{}': expected 'map' or 'adaptation' (an MJCF robot "
+                                  "has one trial: its robot config's)",
+                                  spec.variant));
+  }
+  if (!spec.target.empty()) {
+    throw ConfigError(fmt::format("target: an MJCF robot ({}) walks; a target to reach is the "
+                                  "arm's",
+                                  spec.name));
+  }
+}
+
+}  // namespace
+
+MjcfRobotConfig load_robot_config_of(const std::string& robot,
+                                     const std::filesystem::path& robot_config) {
+  return load_robot_config_file(robot, robot_config_path(robot, robot_config));
+}
+
+void apply_damages(MjcfRobotConfig& config, const std::vector<std::string>& damages) {
+  for (const std::string& d : damages) {
+    std::size_t start = 0;
+    while (start <= d.size()) {
+      const std::size_t comma = std::min(d.find(',', start), d.size());
+      const std::string one = d.substr(start, comma - start);
+      if (one.rfind("missing:", 0) == 0 && one.size() > 8) {
+        config.missing_bodies.push_back(one.substr(8));
+      } else if (one.rfind("unpowered:", 0) == 0 && one.size() > 10) {
+        config.unpowered_actuators.push_back(one.substr(10));
+      } else {
+        throw ConfigError(
+            fmt::format("--damage '{}': expected missing:BODY (the body and everything below it "
+                        "removed) or unpowered:ACTUATOR (it exerts nothing) for an MJCF robot",
+                        one));
+      }
+      start = comma + 1;
+    }
+  }
+}
+
+std::string condition_of(const MjcfRobotConfig& config) {
+  std::string text;
+  for (const std::string& b : config.missing_bodies) {
+    text += fmt::format("{}missing {}", text.empty() ? "" : ", ", b);
+  }
+  for (const std::string& a : config.unpowered_actuators) {
+    text += fmt::format("{}unpowered {}", text.empty() ? "" : ", ", a);
+  }
+  if (text.empty()) {
+    text = "intact";
+  }
+  if (config.slope_rad != 0.0) {
+    text += fmt::format(", slope {:g} deg", config.slope_rad * 180.0 / std::numbers::pi);
+  }
+  return text;
+}
+
+std::string file_fingerprint(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw IoError("cannot read " + path.string());
+  }
+  std::uint64_t h = 14695981039346656037ULL;
+  char c = 0;
+  while (in.get(c)) {
+    h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ULL;
+  }
+  return fmt::format("{:016x}", h);
+}
+
+std::string MjcfMapRunConfig::to_toml() const {
+  toml::table t;
+  t.insert("map", toml::table{{"robot", robot},
+                              {"robot_config", robot_config.string()},
+                              {"evaluations", static_cast<std::int64_t>(evaluations)},
+                              {"seed", static_cast<std::int64_t>(seed)},
+                              {"checkpoint_every", checkpoint_every}});
+  t.insert("fingerprints", toml::table{{"model", model_fingerprint},
+                                       {"robot_config", config_fingerprint}});
+  std::ostringstream out;
+  out << "# ite map run of a user's MJCF robot (docs/mujoco.md); resume with ite map --resume\n"
+      << t << "\n";
+  return out.str();
+}
+
+bool is_map_run_config(const std::filesystem::path& path) {
+  if (!std::filesystem::is_regular_file(path)) {
+    return false;
+  }
+  try {
+    const toml::table root = toml::parse_file(path.string());
+    return root["map"].is_table();
+  } catch (const toml::parse_error&) {
+    return false;  // the robot config's reader says where
+  }
+}
+
+MjcfMapRunConfig load_map_run_config(const std::filesystem::path& path) {
+  toml::table root;
+  try {
+    root = toml::parse_file(path.string());
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(fmt::format("{}:{}: {}", path.string(), e.source().begin.line,
+                                  std::string(e.description())));
+  }
+  MjcfMapRunConfig c;
+  const auto text = [&](const char* table, const char* key) {
+    const auto v = root[table][key].value<std::string>();
+    if (!v || v->empty()) {
+      throw ConfigError(
+          fmt::format("{}: {}.{} is missing or not a string", path.string(), table, key));
+    }
+    return *v;
+  };
+  const auto integer = [&](const char* key, std::int64_t least) {
+    const auto v = root["map"][key].value<std::int64_t>();
+    if (!v || *v < least) {
+      throw ConfigError(fmt::format("{}: map.{} is missing or not an integer >= {}",
+                                    path.string(), key, least));
+    }
+    return *v;
+  };
+  c.robot = text("map", "robot");
+  if (!is_mjcf_name(c.robot)) {
+    throw ConfigError(fmt::format("{}: map.robot = '{}', expected mjcf:FILE.xml", path.string(),
+                                  c.robot));
+  }
+  c.robot_config = text("map", "robot_config");
+  c.evaluations = static_cast<std::uint64_t>(integer("evaluations", 0));
+  c.seed = static_cast<std::uint64_t>(integer("seed", 0));
+  c.checkpoint_every = static_cast<int>(integer("checkpoint_every", 1));
+  c.model_fingerprint = text("fingerprints", "model");
+  c.config_fingerprint = text("fingerprints", "robot_config");
+  return c;
+}
+
+MjcfRobot::MjcfRobot(const run::RobotSpec& spec) {
+  (void)parse_robot_flag(spec.name);
+  refuse_inapplicable(spec);
+  const bool resumed = is_map_run_config(spec.config);
+  if (resumed) {
+    run_ = load_map_run_config(spec.config);
+    if (spec.name != run_.robot) {
+      throw ConfigError(fmt::format("--robot {}: the run in {} is a map of {}", spec.name,
+                                    spec.config.parent_path().string(), run_.robot));
+    }
+  } else {
+    run_.robot = spec.name;
+    run_.robot_config = std::filesystem::absolute(robot_config_path(spec.name, spec.config));
+  }
+  if (spec.seed) {
+    run_.seed = *spec.seed;
+  }
+  if (spec.evaluations) {
+    run_.evaluations = *spec.evaluations;
+  }
+  if (spec.checkpoint_every) {
+    if (*spec.checkpoint_every < 1) {
+      throw ConfigError(fmt::format("checkpoint_every = {}, expected an integer >= 1 "
+                                    "(generations)",
+                                    *spec.checkpoint_every));
+    }
+    run_.checkpoint_every = *spec.checkpoint_every;
+  }
+  // a resumed run loads the config it recorded (absolute); a new one the path as given
+  MjcfRobotConfig config = load_robot_config_file(
+      run_.robot, resumed ? run_.robot_config : robot_config_path(spec.name, spec.config));
+  const std::string model_print = file_fingerprint(config.model_path);
+  const std::string config_print = file_fingerprint(run_.robot_config);
+  if (resumed && (model_print != run_.model_fingerprint
+                  || config_print != run_.config_fingerprint)) {
+    const bool model_changed = model_print != run_.model_fingerprint;
+    throw ConfigError(fmt::format(
+        "ite map --resume {}: {} changed since the run started (FNV-1a {} then, {} now); a map "
+        "is made on one robot: start a new run with --out",
+        spec.config.parent_path().string(),
+        model_changed ? config.model_path.string() : run_.robot_config.string(),
+        model_changed ? run_.model_fingerprint : run_.config_fingerprint,
+        model_changed ? model_print : config_print));
+  }
+  run_.model_fingerprint = model_print;
+  run_.config_fingerprint = config_print;
+  apply_damages(config, spec.damages);
+  if (spec.slope_deg) {
+    const double slope_deg = *spec.slope_deg;
+    if (!std::isfinite(slope_deg) || slope_deg < -20.0 || slope_deg > 20.0) {
+      throw ConfigError(fmt::format("--slope {}: expected degrees in [-20, 20]", slope_deg));
+    }
+    config.slope_rad = slope_deg * std::numbers::pi / 180.0;
+  }
+  condition_ = condition_of(config);
+  model_ = std::make_unique<MjcfModel>(std::move(config));
+}
+
+std::string MjcfRobot::description() const {
+  return fmt::format("{} on {} ({} signal groups, {} feet)", run_.robot,
+                     sim::engine_version(sim::Physics::kMujoco), model_->config().signals.size(),
+                     model_->config().num_feet());
+}
+
+std::size_t MjcfRobot::genome_dim() const {
+  return static_cast<std::size_t>(model_->config().genome_dim());
+}
+
+std::size_t MjcfRobot::descriptor_dim() const {
+  return static_cast<std::size_t>(model_->config().num_feet());
+}
+
+std::unique_ptr<qd::Evaluator> MjcfRobot::make_evaluator() const {
+  return std::make_unique<MjcfEvaluator>(*model_);
+}
+
+run::MapSettings MjcfRobot::map_settings() const {
+  const MjcfRobotConfig& c = model_->config();
+  run::MapSettings s;
+  s.genome_dim = genome_dim();
+  s.descriptor_dim = descriptor_dim();
+  s.make_cells = [num_feet = descriptor_dim()](int /*threads*/) {
+    qd::GridConfig grid;
+    grid.cells_per_dim.assign(num_feet, 5);
+    grid.lower.assign(num_feet, 0.0);
+    grid.upper.assign(num_feet, 1.0);
+    grid.binning = qd::BinningMode::kRound;
+    return qd::CellSpace(qd::Grid(grid));
+  };
+  s.make_emitter = [genome_dim = genome_dim()]() -> std::unique_ptr<qd::Emitter> {
+    qd::SampledEmitterConfig emitter;
+    emitter.genome_dim = genome_dim;
+    return std::make_unique<qd::SampledEmitter>(emitter);
+  };
+  s.map_elites.seed = run_.seed;
+  s.evaluations = run_.evaluations;
+  s.checkpoint_every = run_.checkpoint_every;
+  s.info.robot = run_.robot;
+  s.info.descriptor = "duty";
+  s.info.emitter = "sampled";
+  s.info.physics = "mujoco";
+  s.info.engine = sim::engine_version(sim::Physics::kMujoco);
+  s.info.code_version = fmt::format("ite {} ({})", ite::version(), ite::git_revision());
+  s.info.seed = run_.seed;
+  s.info.evaluation = {{"duration_s", fmt::format("{}", c.duration_s)},
+                       {"control_dt_s", fmt::format("{}", c.control_dt_s)},
+                       {"robot_config", run_.robot_config.string()}};
+  s.config_toml = run_.to_toml();
+  return s;
+}
+
+void MjcfRobot::check_map(const io::MapFile& map, const std::string& where) const {
+  const MjcfRobotConfig& config = model_->config();
+  if (static_cast<int>(map.genome_dim) != config.genome_dim()) {
+    throw ConfigError(fmt::format("{}: {} parameters per controller, the robot's config "
+                                  "has {} (3 per signal group)",
+                                  where, map.genome_dim, config.genome_dim()));
+  }
+  if (!map.elites.empty()
+      && static_cast<int>(map.elites.front().descriptor.size()) != config.num_feet()) {
+    throw ConfigError(fmt::format("{}: descriptors of {} values, the robot's config has {} "
+                                  "feet",
+                                  where, map.elites.front().descriptor.size(), config.num_feet()));
+  }
+  if (map.elites.empty()) {
+    throw ConfigError(fmt::format("{}: the map has no entries", where));
+  }
+}
+
+adapt::Repertoire MjcfRobot::repertoire(const io::MapFile& map) const {
+  return adapt::Repertoire::from_elites(map.elites);
+}
+
+run::AdaptationSettings MjcfRobot::adaptation_settings() const {
+  run::AdaptationSettings s;
+  s.bo_params.genome_dim = model_->config().genome_dim();
+  s.default_noise = "none";
+  return s;
+}
+
+}  // namespace ite::robots::mjcf
