@@ -6,12 +6,12 @@ ite_add_test(NAME hexapod_sim_test
   SOURCES hexapod/evaluator_test.cpp hexapod/calibration_test.cpp hexapod/descriptor_test.cpp
   LIBS ite::hexapod Threads::Threads LABELS integration)
 ite_add_test(NAME hexapod_robot_test SOURCES hexapod/robot_test.cpp
-             LIBS ite::hexapod Threads::Threads LABELS integration)
+             LIBS ite::hexapod ite::robots Threads::Threads LABELS integration)
 if(ITE_WITH_MUJOCO)
   ite_add_test(NAME mujoco_convergence_test SOURCES hexapod/mujoco_convergence_test.cpp
                LIBS ite::hexapod Threads::Threads LABELS slow)
 endif()
 if(ITE_WITH_MUJOCO)
   ite_add_test(NAME mjcf_robot_test SOURCES mjcf/mjcf_robot_test.cpp mjcf/robot_test.cpp
-               LIBS ite::mjcf_robot Threads::Threads LABELS integration)
+               LIBS ite::mjcf_robot ite::robots Threads::Threads LABELS integration)
 endif()

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <filesystem>
+#include <memory>
 #include <map>
 #include <fstream>
 #include <numbers>
@@ -22,6 +23,7 @@
 #include "ite/robots/hexapod/descriptor.hpp"
 #include "ite/robots/hexapod/model.hpp"
 #include "ite/robots/hexapod/noise.hpp"
+#include "ite/robots/registry.hpp"
 
 namespace ite::robots::hexapod {
 namespace {
@@ -71,7 +73,7 @@ qd::Evaluation evaluation_before_the_move(const std::vector<double>& genome,
   return e;
 }
 
-TEST(HexapodRobotTest, EvaluatorEqualsTheMapCommandsEvaluatorBitForBit) {
+TEST(HexapodRobotTest, MakeRobotsEvaluatorEqualsTheMapCommandsEvaluatorBitForBit) {
   struct Case {
     std::string descriptor;
     std::vector<std::string> damages;
@@ -86,8 +88,8 @@ TEST(HexapodRobotTest, EvaluatorEqualsTheMapCommandsEvaluatorBitForBit) {
     spec.descriptor = c.descriptor;
     spec.damages = c.damages;
     spec.slope_deg = c.slope_deg;
-    const HexapodRobot robot(spec);
-    const auto evaluator = robot.make_evaluator();
+    const std::unique_ptr<run::Robot> robot = robots::make_robot(spec);
+    const auto evaluator = robot->make_evaluator();
     EXPECT_EQ(evaluator->genome_dim(), kNumParams);
     EXPECT_EQ(evaluator->descriptor_dim(), kDescriptorDim);
     int num_valid = 0;
@@ -245,18 +247,18 @@ TEST(HexapodRobotTest, CheckMapRefusesOtherRobotsAndEmptyMaps) {
                                  .fitness = 0.3,
                                  .descriptor = std::vector<double>(6, 0.5),
                                  .cell_index = 7});
-  EXPECT_NO_THROW(robot.check_map(map, "good"));
+  EXPECT_NO_THROW(robot.check_map(map, "--map good"));
   EXPECT_EQ(robot.repertoire(map).num_entries(), 1);
   io::MapFile arm = map;
   arm.info.robot = "arm";
   arm.genome_dim = 8;
-  EXPECT_THAT([&] { robot.check_map(arm, "data/maps/arm"); },
+  EXPECT_THAT([&] { robot.check_map(arm, "--map data/maps/arm"); },
               ThrowsMessage<ConfigError>(HasSubstr(
                   "--map data/maps/arm: a arm map with 8 parameters; ite adapt drives the "
                   "hexapod (36 parameters)")));
   io::MapFile empty = map;
   empty.elites.clear();
-  EXPECT_THAT([&] { robot.check_map(empty, "empty"); },
+  EXPECT_THAT([&] { robot.check_map(empty, "--map empty"); },
               ThrowsMessage<ConfigError>(HasSubstr("--map empty: the map has no entries")));
 }
 

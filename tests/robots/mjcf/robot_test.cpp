@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <unistd.h>
@@ -18,6 +19,7 @@
 
 #include "ite/core/error.hpp"
 #include "ite/qd/grid.hpp"
+#include "ite/robots/registry.hpp"
 #include "ite/sim/physics.hpp"
 
 namespace ite::robots::mjcf {
@@ -65,14 +67,15 @@ void expect_recorded_trials(const run::Robot& robot, const std::vector<RecordedT
   }
 }
 
-TEST(MjcfRobotTest, TrialsEqualTheTrialRunnerBeforeTheMove) {
+TEST(MjcfRobotTest, MakeRobotsTrialsEqualTheTrialRunnerBeforeTheMove) {
   run::RobotSpec spec;
   spec.name = quadruped();
-  const MjcfRobot robot(spec);
-  EXPECT_EQ(robot.genome_dim(), 24U);
-  EXPECT_EQ(robot.descriptor_dim(), 4U);
-  EXPECT_EQ(robot.condition(), "intact");
-  expect_recorded_trials(robot, {{kGenomes[0], -0.22281840733197952, {0.274, 0.274, 0.288, 0.288}},
+  const std::unique_ptr<run::Robot> robot = robots::make_robot(spec);
+  ASSERT_NE(dynamic_cast<const MjcfRobot*>(robot.get()), nullptr);
+  EXPECT_EQ(robot->genome_dim(), 24U);
+  EXPECT_EQ(robot->descriptor_dim(), 4U);
+  EXPECT_EQ(robot->condition(), "intact");
+  expect_recorded_trials(*robot, {{kGenomes[0], -0.22281840733197952, {0.274, 0.274, 0.288, 0.288}},
                                  {kGenomes[1], 0.30066713284017915, {0.106, 0.04, 0.018, 0.032}},
                                  {kGenomes[2], -0.0883167062566783, {0.086, 0.192, 0.088, 0.108}}});
 }
@@ -199,22 +202,22 @@ TEST(MjcfRobotTest, CheckMapRefusesOtherControllersDescriptorsAndEmptyMaps) {
                                  .fitness = 0.1,
                                  .descriptor = std::vector<double>(4, 0.25),
                                  .cell_index = 3});
-  EXPECT_NO_THROW(robot.check_map(map, "m"));
+  EXPECT_NO_THROW(robot.check_map(map, "--map m"));
   EXPECT_EQ(robot.repertoire(map).num_entries(), 1);
   io::MapFile genomes = map;
   genomes.genome_dim = 36;
-  EXPECT_THAT([&] { robot.check_map(genomes, "hex"); },
+  EXPECT_THAT([&] { robot.check_map(genomes, "--map hex"); },
               ThrowsMessage<ConfigError>(HasSubstr(
                   "--map hex: 36 parameters per controller, the robot's config has 24 (3 per "
                   "signal group)")));
   io::MapFile descriptors = map;
   descriptors.elites.front().descriptor.resize(6, 0.0);
-  EXPECT_THAT([&] { robot.check_map(descriptors, "six"); },
+  EXPECT_THAT([&] { robot.check_map(descriptors, "--map six"); },
               ThrowsMessage<ConfigError>(HasSubstr(
                   "--map six: descriptors of 6 values, the robot's config has 4 feet")));
   io::MapFile empty = map;
   empty.elites.clear();
-  EXPECT_THAT([&] { robot.check_map(empty, "none"); },
+  EXPECT_THAT([&] { robot.check_map(empty, "--map none"); },
               ThrowsMessage<ConfigError>(HasSubstr("--map none: the map has no entries")));
 }
 
