@@ -6,7 +6,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <vector>
 
@@ -14,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ite/core/error.hpp"
+#include "ite/core/genome_text.hpp"
 #include "ite/core/parallel.hpp"
 #include "ite/io/map_io.hpp"
 #include "ite/robots/registry.hpp"
@@ -29,15 +29,16 @@ namespace ite::app {
 
 namespace {
 
+/// an MJCF robot's genome text (--params, --params-file): the reader of every robot
+/// (core/genome_text)
+GenomeText genome_text(int dim) {
+  return GenomeText{.genome_dim = static_cast<std::size_t>(dim),
+                    .prefixed_dim = 0,
+                    .what = "parameters in [0, 1] (3 per signal group)"};
+}
+
 std::vector<double> parse_genome(const std::string& text, int dim, const std::string& where) {
-  const std::vector<double> g = parse_number_list(
-      text, where, /*commas=*/false,
-      [](double v) { return std::isfinite(v) && v >= 0.0 && v <= 1.0; }, "a number in [0, 1]");
-  if (static_cast<int>(g.size()) != dim) {
-    throw ConfigError(
-        fmt::format("{}: {} numbers, expected {} (3 per signal group)", where, g.size(), dim));
-  }
-  return g;
+  return parse_genome_text(text, where, genome_text(dim));
 }
 
 run::RobotSpec spec_of(const std::string& robot, const std::string& robot_config,
@@ -79,18 +80,9 @@ void run_mjcf_eval(const std::string& robot,
     genomes.push_back(parse_genome(params, dim, "--params"));
     lines.push_back(1);
   } else {
-    std::ifstream in(params_file);
-    if (!in) {
-      throw IoError("cannot read --params-file " + params_file);
-    }
-    std::string line;
-    for (int n = 1; std::getline(in, line); ++n) {
-      line = line.substr(0, line.find('#'));
-      if (line.find_first_not_of(" \t\r") == std::string::npos) {
-        continue;
-      }
-      genomes.push_back(parse_genome(line, dim, fmt::format("{}:{}", params_file, n)));
-      lines.push_back(n);
+    for (GenomeLine& g : read_genome_file(params_file, genome_text(dim))) {
+      genomes.push_back(std::move(g.genome));
+      lines.push_back(g.line);
     }
   }
   std::vector<qd::Evaluation> results(genomes.size());
