@@ -69,7 +69,7 @@ nlohmann::json play(Session& s) {
 }
 
 fs::path log_path(const std::string& name) {
-  const auto p = fs::temp_directory_path() / ("ite_external_" + name + ".json");
+  const auto p = fs::temp_directory_path() / ("ite_external_" + std::to_string(::getpid()) + "_" + name + ".json");
   fs::remove(p);
   return p;
 }

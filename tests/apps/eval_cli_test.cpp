@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <unistd.h>
 
 namespace {
 
@@ -24,7 +25,7 @@ using ite::test::CliRun;
 using ite::test::run_cli;
 
 std::filesystem::path write_file(const std::string& name, const std::string& content) {
-  const auto path = std::filesystem::temp_directory_path() / ("ite_cli_test_" + name);
+  const auto path = std::filesystem::temp_directory_path() / ("ite_cli_test_" + std::to_string(::getpid()) + "_" + name);
   std::ofstream(path) << content;
   return path;
 }

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <string>
 #include <vector>
+#include <unistd.h>
 
 #include "ite/core/error.hpp"
 
@@ -20,7 +21,7 @@ const GenomeText kThree{.genome_dim = 3, .what = "joint commands in [0, 1]"};
 const GenomeText kArchive{.genome_dim = 2, .prefixed_dim = 4, .what = "parameters"};
 
 std::filesystem::path write_temp(const std::string& name, const std::string& content) {
-  const auto path = std::filesystem::temp_directory_path() / ("ite_genome_text_test_" + name);
+  const auto path = std::filesystem::temp_directory_path() / ("ite_genome_text_test_" + std::to_string(::getpid()) + "_" + name);
   std::ofstream(path) << content;
   return path;
 }

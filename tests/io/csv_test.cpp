@@ -8,6 +8,7 @@
 #include <fstream>
 #include <string>
 #include <vector>
+#include <unistd.h>
 
 #include "ite/core/error.hpp"
 
@@ -81,7 +82,7 @@ TEST(CsvTest, NumbersFollowTheOneGrammarAndNonFiniteOnesOnlyWhenAsked) {
 }
 
 TEST(CsvTest, FilesReadAsTheirText) {
-  const auto path = std::filesystem::temp_directory_path() / "ite_csv_test.csv";
+  const auto path = std::filesystem::temp_directory_path() / ("ite_csv_test_" + std::to_string(::getpid()) + ".csv");
   std::ofstream(path) << "generation,cpu_s\n1,\n2,0.5\n";
   const CsvTable t = CsvTable::read_file(path, kWhat);
   EXPECT_EQ(t.source(), path.string());

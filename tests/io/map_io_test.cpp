@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include "ite/core/error.hpp"
 #include "ite/core/rng.hpp"
@@ -21,7 +22,7 @@ using testing::HasSubstr;
 using testing::ThrowsMessage;
 
 std::filesystem::path fresh_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("ite_io_test_" + name);
+  const auto dir = std::filesystem::temp_directory_path() / ("ite_io_test_" + std::to_string(::getpid()) + "_" + name);
   std::filesystem::remove_all(dir);
   return dir;
 }

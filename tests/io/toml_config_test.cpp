@@ -10,6 +10,7 @@
 #include <optional>
 #include <string>
 #include <vector>
+#include <unistd.h>
 
 #include "ite/core/error.hpp"
 
@@ -70,7 +71,7 @@ void visit_fields(Archive& a, Sample& s) {
 }
 
 std::filesystem::path write_file(const std::string& name, const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / ("ite_toml_config_test_" + name);
+  const auto path = std::filesystem::temp_directory_path() / ("ite_toml_config_test_" + std::to_string(::getpid()) + "_" + name);
   std::ofstream(path) << text;
   return path;
 }

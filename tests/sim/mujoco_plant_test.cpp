@@ -12,6 +12,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
+#include <unistd.h>
 
 #include "ite/core/error.hpp"
 #include "ite/robots/hexapod/controller.hpp"
@@ -123,7 +124,7 @@ TEST(MjcfTest, SlopeTiltsTheGroundNormalAsInTheOdeBackend) {
 TEST(MjcfTest, ExportedFileLoadsAndSimulatesExactlyAsThePlant) {
   const RobotModel model = hexapod();
   const std::string xml = to_mjcf(model, WorldConfig{}, MujocoConfig{});
-  const auto path = std::filesystem::temp_directory_path() / "ite_mjcf_round_trip.xml";
+  const auto path = std::filesystem::temp_directory_path() / ("ite_mjcf_round_trip_" + std::to_string(::getpid()) + ".xml");
   {
     std::ofstream out(path);
     out << xml;

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <unistd.h>
 
 #include "ite/core/error.hpp"
 
@@ -24,7 +25,7 @@ std::string numbers(int n, double v) {
 }
 
 std::filesystem::path write_temp(const std::string& name, const std::string& content) {
-  const auto path = std::filesystem::temp_directory_path() / ("ite_params_test_" + name);
+  const auto path = std::filesystem::temp_directory_path() / ("ite_params_test_" + std::to_string(::getpid()) + "_" + name);
   std::ofstream(path) << content;
   return path;
 }
