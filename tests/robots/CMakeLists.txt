@@ -1,6 +1,6 @@
 ite_add_test(NAME hexapod_unit_test
   SOURCES hexapod/controller_test.cpp hexapod/model_test.cpp hexapod/damage_test.cpp
-          hexapod/params_io_test.cpp
+          hexapod/params_io_test.cpp hexapod/map_config_test.cpp
   LIBS ite::hexapod LABELS unit)
 ite_add_test(NAME hexapod_sim_test
   SOURCES hexapod/evaluator_test.cpp hexapod/calibration_test.cpp hexapod/descriptor_test.cpp

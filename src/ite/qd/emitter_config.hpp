@@ -48,6 +48,41 @@ struct EmitterConfig {
   void validate() const;
 };
 
+/// The one field list of an `[emitter]` table (or of one `[[emitter.children]]`), for
+/// io::TomlReader / io::TomlWriter (any archive with `field`/`choice`): defaults, load and
+/// to_toml of every map config. The keys of every emitter type are always allowed (and
+/// written); `validate()` checks them.
+template <typename Archive>
+void visit_fields(Archive& a, EmitterSpec& s) {
+  a.field("type", s.type);
+  a.field("num_values", s.sampled.num_values);
+  a.field("mutation_rate", s.sampled.mutation_rate);
+  a.field("eta", s.polynomial.eta);
+  a.field("polynomial_mutation_rate", s.polynomial.mutation_rate);
+  a.field("iso_stddev", s.iso_line.iso_stddev);
+  a.field("line_stddev", s.iso_line.line_stddev);
+  a.choice("selector", s.selector.kind,
+           {{"uniform", ParentSelector::kUniform}, {"curiosity", ParentSelector::kCuriosity}});
+  a.field("tournament_size", s.selector.tournament_size);
+  a.field("sigma0", s.cma_me.sigma0);
+  a.field("lambda", s.cma_me.lambda);
+  a.field("max_resamples", s.cma_me.max_resamples);
+  a.field("num_emitters", s.num_emitters);
+}
+
+/// The `[emitter]` table: its own emitter, the multi-emitter's sharing and the children.
+template <typename Archive>
+void visit_fields(Archive& a, EmitterConfig& c) {
+  visit_fields(a, c.spec);
+  a.choice("allocation", c.multi.allocation,
+           {{"fixed", Allocation::kFixed}, {"bandit", Allocation::kBandit}});
+  a.field("shares", c.multi.shares);
+  a.field("num_active", c.multi.num_active);
+  a.field("exploration", c.multi.exploration);
+  a.tables("children", c.children,
+           [](Archive& child, EmitterSpec& s, std::size_t /*index*/) { visit_fields(child, s); });
+}
+
 /// Builds the configured emitter.
 /// @param genome_dim the robot's genes (36 for the hexapod)
 /// @param batch_size the MAP-Elites batch (cma_me without num_emitters: batch_size / lambda
