@@ -10,6 +10,7 @@
 
 #include "ite/core/error.hpp"
 #include "ite/core/version.hpp"
+#include "ite/io/toml_config.hpp"
 #include "ite/qd/grid.hpp"
 #include "ite/qd/sampled_emitter.hpp"
 #include "ite/robots/mjcf/evaluator.hpp"
@@ -122,19 +123,32 @@ std::string file_fingerprint(const std::filesystem::path& path) {
   return fmt::format("{:016x}", h);
 }
 
+namespace {
+
+/// The one field list of an MJCF map run's DIR/config.toml (every key required).
+template <typename Archive>
+void visit_fields(Archive& a, MjcfMapRunConfig& c) {
+  std::string robot_config = c.robot_config.string();
+  a.table("map", [&](Archive& m) {
+    m.field("robot", c.robot, {.required = true});
+    m.field("robot_config", robot_config, {.required = true});
+    m.field("evaluations", c.evaluations, {.required = true});
+    m.field("seed", c.seed, {.required = true});
+    m.field("checkpoint_every", c.checkpoint_every, {.required = true, .min = 1});
+  });
+  a.table("fingerprints", [&](Archive& f) {
+    f.field("model", c.model_fingerprint, {.required = true});
+    f.field("robot_config", c.config_fingerprint, {.required = true});
+  });
+  c.robot_config = robot_config;
+}
+
+}  // namespace
+
 std::string MjcfMapRunConfig::to_toml() const {
-  toml::table t;
-  t.insert("map", toml::table{{"robot", robot},
-                              {"robot_config", robot_config.string()},
-                              {"evaluations", static_cast<std::int64_t>(evaluations)},
-                              {"seed", static_cast<std::int64_t>(seed)},
-                              {"checkpoint_every", checkpoint_every}});
-  t.insert("fingerprints", toml::table{{"model", model_fingerprint},
-                                       {"robot_config", config_fingerprint}});
-  std::ostringstream out;
-  out << "# ite map run of a user's MJCF robot (docs/mujoco.md); resume with ite map --resume\n"
-      << t << "\n";
-  return out.str();
+  return io::write_toml(
+      *this, [](io::TomlWriter& w, MjcfMapRunConfig& c) { visit_fields(w, c); },
+      "# ite map run of a user's MJCF robot (docs/mujoco.md); resume with ite map --resume\n");
 }
 
 bool is_map_run_config(const std::filesystem::path& path) {
@@ -150,41 +164,22 @@ bool is_map_run_config(const std::filesystem::path& path) {
 }
 
 MjcfMapRunConfig load_map_run_config(const std::filesystem::path& path) {
-  toml::table root;
-  try {
-    root = toml::parse_file(path.string());
-  } catch (const toml::parse_error& e) {
-    throw ConfigError(fmt::format("{}:{}: {}", path.string(), e.source().begin.line,
-                                  std::string(e.description())));
-  }
   MjcfMapRunConfig c;
-  const auto text = [&](const char* table, const char* key) {
-    const auto v = root[table][key].value<std::string>();
-    if (!v || v->empty()) {
-      throw ConfigError(
-          fmt::format("{}: {}.{} is missing or not a string", path.string(), table, key));
-    }
-    return *v;
-  };
-  const auto integer = [&](const char* key, std::int64_t least) {
-    const auto v = root["map"][key].value<std::int64_t>();
-    if (!v || *v < least) {
-      throw ConfigError(fmt::format("{}: map.{} is missing or not an integer >= {}",
-                                    path.string(), key, least));
-    }
-    return *v;
-  };
-  c.robot = text("map", "robot");
+  io::read_toml_file(path, c, [](io::TomlReader& r, MjcfMapRunConfig& config) {
+    visit_fields(r, config);
+  });
   if (!is_mjcf_name(c.robot)) {
     throw ConfigError(fmt::format("{}: map.robot = '{}', expected mjcf:FILE.xml", path.string(),
                                   c.robot));
   }
-  c.robot_config = text("map", "robot_config");
-  c.evaluations = static_cast<std::uint64_t>(integer("evaluations", 0));
-  c.seed = static_cast<std::uint64_t>(integer("seed", 0));
-  c.checkpoint_every = static_cast<int>(integer("checkpoint_every", 1));
-  c.model_fingerprint = text("fingerprints", "model");
-  c.config_fingerprint = text("fingerprints", "robot_config");
+  for (const auto& [key, value] :
+       {std::pair<const char*, const std::string*>{"map.robot_config", &c.robot_config.native()},
+        {"fingerprints.model", &c.model_fingerprint},
+        {"fingerprints.robot_config", &c.config_fingerprint}}) {
+    if (value->empty()) {
+      throw ConfigError(fmt::format("{}: {} is empty, expected a value", path.string(), key));
+    }
+  }
   return c;
 }
 
