@@ -20,3 +20,8 @@ endfunction()
 # the arm's map (no physics engine: every preset)
 ite_add_example(NAME arm_map SOURCES arm_map.cpp LIBS ite::run ite::robots
                 ARGS EXAMPLE_DIR 20000)
+if(ITE_WITH_ODE)
+  # the hexapod adapting to a missing leg with the shipped map (ODE)
+  ite_add_example(NAME hexapod_adapt SOURCES hexapod_adapt.cpp
+                  LIBS ite::run ite::robots ite::hexapod ARGS ${PROJECT_SOURCE_DIR}/data/maps/hexapod_duty 5)
+endif()

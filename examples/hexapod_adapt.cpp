@@ -1,0 +1,53 @@
+// IT&E's second step from the library alone: the hexapod with leg 3 missing adapts with the
+// shipped behaviour-performance map (M-BOA, the 2015 observation noise), one line per trial.
+//   hexapod_adapt MAP_DIR [TRIALS]       (MAP_DIR: data/maps/hexapod_duty; default 20 trials)
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include "ite/core/rng.hpp"
+#include "ite/io/map_io.hpp"
+#include "ite/robots/hexapod/noise.hpp"
+#include "ite/robots/registry.hpp"
+#include "ite/run/adaptation.hpp"
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: hexapod_adapt MAP_DIR [TRIALS]\n");
+    return 2;
+  }
+  const int trials = argc > 2 ? std::stoi(argv[2]) : 20;
+  try {
+    ite::run::RobotSpec spec;
+    spec.name = "hexapod";
+    spec.damages = {"missing:3"};
+    spec.variant = "adaptation";
+    const auto robot = ite::robots::make_robot(spec);
+    const ite::io::MapFile map = ite::io::read_map(argv[1]);
+    robot->check_map(map, argv[1]);
+    const ite::adapt::Repertoire repertoire = robot->repertoire(map);
+    const auto adapter = ite::run::make_adapter(ite::run::Method::kIte, repertoire, trials,
+                                                /*seed=*/1, robot->adaptation_settings());
+    ite::Rng noise_rng = ite::Rng::derive(1, 2);
+    ite::run::AdaptationOptions options;
+    options.noise = [&](double m) { return ite::robots::hexapod::paper_noise(m, noise_rng); };
+    options.on_trial = [](const ite::run::TrialRecord& r, const ite::adapt::Adapter& a) {
+      std::printf("trial %2d: cell %6lld, predicted %.3f m, measured %.3f m, best %.3f m\n",
+                  a.num_trials(), static_cast<long long>(r.trial.proposal.cell_index),
+                  r.trial.proposal.mean, r.measured, r.trial.best_observed);
+    };
+    const ite::run::AdaptationRun run =
+        ite::run::run_adaptation(*adapter, ite::run::robot_trial(*robot), options);
+    const ite::adapt::Trial& best = adapter->result().best();
+    std::printf("%s: %s after %zu trials, best %.3f m (cell %lld)\n",
+                robot->description().c_str(),
+                run.stop_reason == ite::adapt::StopReason::kCriterionMet ? "stopped"
+                                                                         : "budget used",
+                run.trials.size(), best.observed,
+                static_cast<long long>(best.proposal.cell_index));
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+}
