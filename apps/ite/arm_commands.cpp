@@ -40,11 +40,6 @@ namespace {
 
 namespace arm = ite::robots::arm;
 
-/// the arm's genome text (--params, --params-file): the reader of every robot (core/genome_text)
-const GenomeText kArmGenome{
-    .genome_dim = arm::kNumJoints,
-    .what = "joint commands in [0, 1] (the genome: angle = (g - 0.5) pi)"};
-
 }  // namespace
 
 std::string default_arm_map() {
@@ -66,48 +61,6 @@ io::MapFile read_arm_map(const std::string& path, const char* flag) {
     throw ConfigError(fmt::format("{} {}: the map has no entries", flag, path));
   }
   return map;
-}
-
-void run_arm_eval(const ArmEvalOptions& opt) {
-  const arm::Damage damage = arm::parse_damages(opt.damages);
-  std::vector<std::vector<double>> genomes;
-  if (!opt.params.empty()) {
-    genomes.push_back(parse_genome_text(opt.params, "--params", kArmGenome));
-  }
-  if (!opt.params_file.empty()) {
-    for (GenomeLine& g : read_genome_file(opt.params_file, kArmGenome)) {
-      genomes.push_back(std::move(g.genome));
-    }
-  }
-  if (genomes.empty()) {
-    throw ConfigError(
-        "ite eval --robot arm: give a controller with --params \"g0 ... g7\" (8 "
-        "values in [0, 1]) or --params-file FILE");
-  }
-  arm::ArmEvaluator evaluator(damage);
-  for (const std::vector<double>& genome : genomes) {
-    const arm::JointAngles actual = damage.apply(arm::angles_of_genome(genome));
-    const qd::Evaluation e = evaluator.evaluate(genome);
-    if (opt.json) {
-      nlohmann::ordered_json j;
-      j["robot"] = "arm";
-      j["damage"] = damage.to_string();
-      j["params"] = genome;
-      j["angles_rad"] = std::vector<double>(actual.begin(), actual.end());
-      j["end_effector"] = e.descriptor;
-      j["performance"] = e.fitness;
-      fmt::print("{}\n", j.dump());
-    } else {
-      std::string angles;
-      for (const double a : actual) {
-        angles += fmt::format(" {:.1f}", a * 180.0 / std::numbers::pi);
-      }
-      fmt::print(
-          "arm ({}): end effector ({:.4f}, {:.4f}) m, joint angles (deg){}, performance "
-          "-variance = {:.5f} rad^2\n",
-          damage.to_string(), e.descriptor[0], e.descriptor[1], angles, e.fitness);
-    }
-  }
 }
 
 namespace {

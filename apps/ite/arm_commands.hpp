@@ -1,7 +1,7 @@
 #pragma once
-// `--robot arm` for `ite eval` and `ite adapt` (docs/arm.md): the existing commands parse their
-// flags and dispatch here; the arm has no physics engine. And `ite experiment arm`. (`ite map
-// --robot arm` is the registry's robots::arm::ArmRobot.)
+// `--robot arm` for `ite adapt` (docs/arm.md): the command parses its flags and dispatches
+// here; the arm has no physics engine. And `ite experiment arm`. (`ite map` and `ite eval
+// --robot arm` are the registry's robots::arm::ArmRobot.)
 
 #include <cstdint>
 #include <filesystem>
@@ -14,17 +14,6 @@
 #include "ite/io/map_io.hpp"
 
 namespace ite::app {
-
-/// `ite eval --robot arm`.
-struct ArmEvalOptions {
-  std::string params;
-  std::string params_file;
-  std::vector<std::string> damages;
-  bool json{false};
-};
-
-/// Evaluates arm controllers: end effector, joint angles and performance.
-void run_arm_eval(const ArmEvalOptions& options);
 
 /// `ite adapt --robot arm`.
 struct ArmAdaptOptions {

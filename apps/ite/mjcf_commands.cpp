@@ -60,64 +60,6 @@ bool is_mjcf_robot(const std::string& robot) {
   return robot.rfind("mjcf:", 0) == 0;
 }
 
-void run_mjcf_eval(const std::string& robot,
-                   const std::string& robot_config,
-                   const std::string& params,
-                   const std::string& params_file,
-                   const std::vector<std::string>& damages,
-                   double slope_deg,
-                   int threads,
-                   bool json) {
-  const std::unique_ptr<run::Robot> model =
-      robots::make_robot(spec_of(robot, robot_config, damages, slope_deg));
-  const int dim = static_cast<int>(model->genome_dim());
-  std::vector<std::vector<double>> genomes;
-  std::vector<int> lines;
-  if (params.empty() == params_file.empty()) {
-    throw ConfigError("ite eval --robot mjcf:...: give exactly one of --params or --params-file");
-  }
-  if (!params.empty()) {
-    genomes.push_back(parse_genome(params, dim, "--params"));
-    lines.push_back(1);
-  } else {
-    for (GenomeLine& g : read_genome_file(params_file, genome_text(dim))) {
-      genomes.push_back(std::move(g.genome));
-      lines.push_back(g.line);
-    }
-  }
-  std::vector<qd::Evaluation> results(genomes.size());
-  parallel_for_each_index(
-      genomes.size(), std::min<int>(resolve_num_threads(threads), static_cast<int>(genomes.size())),
-      [&] { return model->make_evaluator(); },
-      [&](qd::Evaluator& e, std::size_t i) { results[i] = e.evaluate(genomes[i]); });
-  if (!json) {
-    fmt::print("{} on {} ({}): {} signal groups, {} feet\n", robot,
-               sim::engine_version(sim::Physics::kMujoco), model->condition(), dim / 3,
-               model->descriptor_dim());
-  }
-  for (std::size_t i = 0; i < results.size(); ++i) {
-    const qd::Evaluation& r = results[i];
-    if (json) {
-      nlohmann::ordered_json j;
-      j["line"] = lines[i];
-      j["alive"] = r.valid;
-      j["fitness"] = r.valid ? nlohmann::json(r.fitness) : nlohmann::json(nullptr);
-      j["descriptor"] = r.valid ? nlohmann::json(r.descriptor) : nlohmann::json(nullptr);
-      j["reason"] = r.reason;
-      fmt::print("{}\n", j.dump());
-    } else if (r.valid) {
-      std::string duty;
-      for (double d : r.descriptor) {
-        duty += fmt::format(" {:.2f}", d);
-      }
-      fmt::print("{:>6}  alive {:>8.3f} m  duty factors{}\n", lines[i], r.fitness, duty);
-    } else {
-      fmt::print("{:>6}  invalid  {}\n", lines[i], r.reason);
-    }
-  }
-}
-
-
 struct MjcfAdaptRobot::Impl {
   std::unique_ptr<run::Robot> robot;
   std::string condition;

@@ -14,18 +14,6 @@ namespace ite::app {
 /// Whether a `--robot` value names a user's MJCF robot ("mjcf:FILE.xml").
 [[nodiscard]] bool is_mjcf_robot(const std::string& robot);
 
-/// `ite eval --robot mjcf:FILE.xml [--robot-config FILE.toml] --params "..." | --params-file F`
-/// @param robot_config default: FILE.toml beside the MJCF
-/// @throws ite::ConfigError on bad flags, configs or parameters
-void run_mjcf_eval(const std::string& robot,
-                   const std::string& robot_config,
-                   const std::string& params,
-                   const std::string& params_file,
-                   const std::vector<std::string>& damages,
-                   double slope_deg,
-                   int threads,
-                   bool json);
-
 /// One simulated trial of the robot `ite adapt` adapts.
 struct SimulatedTrial {
   double measured{0.0};           ///< the performance (m along the forward axis); 0 if invalid

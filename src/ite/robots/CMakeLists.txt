@@ -13,12 +13,12 @@ add_library(ite_hexapod
 add_library(ite::hexapod ALIAS ite_hexapod)
 # robot.cpp: the hexapod behind run::Robot (run/robot.hpp: maps from io, adapters from adapt)
 target_link_libraries(ite_hexapod PUBLIC ite::core ite::qd ite::io ite::adapt ite::run ite::sim
-                      PRIVATE ite_warnings fmt::fmt tomlplusplus::tomlplusplus)
+                      PRIVATE ite_warnings fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 if(ITE_WITH_MUJOCO)
   # users' own legged robots from MJCF (docs/mujoco.md, "Your own robot")
   add_library(ite_mjcf_robot mjcf/robot_config.cpp mjcf/model.cpp mjcf/evaluator.cpp
               mjcf/robot.cpp)
   add_library(ite::mjcf_robot ALIAS ite_mjcf_robot)
   target_link_libraries(ite_mjcf_robot PUBLIC ite::core ite::qd ite::io ite::adapt ite::run
-                        ite::sim ite::hexapod PRIVATE ite_warnings fmt::fmt tomlplusplus::tomlplusplus)
+                        ite::sim ite::hexapod PRIVATE ite_warnings fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 endif()

@@ -19,6 +19,7 @@
 #include "ite/adapt/mboa.hpp"
 #include "ite/adapt/policy_gradient.hpp"
 #include "ite/adapt/repertoire.hpp"
+#include "ite/core/error.hpp"
 #include "ite/io/map_io.hpp"
 #include "ite/qd/archive.hpp"
 #include "ite/qd/emitter.hpp"
@@ -90,6 +91,35 @@ struct AdaptationSettings {
   std::string performance_unit{"m"};
 };
 
+/// What `ite eval` asks of a robot: which controllers, in which condition, on what, and how to
+/// report them. The robot refuses (ite::ConfigError naming them) what does not apply to it, with
+/// the messages of `ite eval`.
+struct EvalRequest {
+  bool reference{false};              ///< the robot's reference controller (`--reference`)
+  std::string params;                 ///< one controller as text (`--params`)
+  std::filesystem::path params_file;  ///< one controller per line (`--params-file`)
+  std::vector<std::string> damages;   ///< in the robot's damage grammar (`--damage`)
+  double slope_deg{0.0};              ///< the ground's slope, in [-20, 20] degrees
+  std::string variant{"map"};         ///< the hexapod's trial: "map" | "adaptation"
+  std::string physics{"ode"};         ///< "ode" | "mujoco"
+  double dt_s{0.0};                   ///< the physics step (s); 0: the robot's
+  int euler_axes{1};                  ///< the hexapod's ODE servo motor rows: 1 or 3
+  std::filesystem::path telemetry;    ///< one trial's signals to this CSV (the hexapod's)
+  int threads{0};                     ///< worker threads; 0: all cores
+  bool json{false};                   ///< one JSON object per controller, else a table
+  /// progress, as controllers finish: (done, total); may be empty
+  std::function<void(std::size_t done, std::size_t total)> on_done;
+};
+
+/// What `ite eval` prints of an `EvalRequest`.
+struct EvalReport {
+  std::string text;                   ///< stdout: JSON lines, or the robot's header and table
+  std::size_t evaluations{0};
+  int threads{1};                     ///< the threads that ran them
+  /// the physics steps of all trials, for `--bench`; none: the robot has no timing report
+  std::optional<long> physics_steps;
+};
+
 /// One robot kind in one condition. Immutable once built and safe to share between threads:
 /// the shared model (MuJoCo's mjModel, the hexapod's RobotModel) is built once, and
 /// `make_evaluator()` gives each thread its own mutable simulation.
@@ -131,6 +161,15 @@ class Robot {
   [[nodiscard]] virtual adapt::Repertoire repertoire(const io::MapFile& map) const = 0;
 
   [[nodiscard]] virtual AdaptationSettings adaptation_settings() const = 0;
+
+  /// `ite eval`: evaluates the controllers `request` gives, in the request's condition (its
+  /// damages and slope, over this robot's), and reports them. A robot without an `ite eval`
+  /// report keeps this default.
+  /// @throws ite::ConfigError on a field that does not apply, a bad controller, damage or file
+  [[nodiscard]] virtual EvalReport evaluate_controllers(const EvalRequest& request) const {
+    (void)request;
+    throw ConfigError("--robot " + name() + ": ite eval has no report for this robot");
+  }
 };
 
 }  // namespace ite::run

@@ -205,5 +205,38 @@ TEST(ArmRobotTest, AMapOfAnotherRobotOrWithoutEntriesIsRefused) {
   EXPECT_THAT([&] { (void)make_robot(far); }, ThrowsMessage<ConfigError>(HasSubstr("--target")));
 }
 
+TEST(ArmRobotTest, EvaluateControllersReportsTheHandComputedPoseAsIteEval) {
+  const auto robot = make_robot(arm_spec());
+  run::EvalRequest request;
+  // joint 0 at +90 degrees (gene 1), the rest straight: the tip at (-0.62, 0)
+  request.params = "1 0.5 0.5 0.5 0.5 0.5 0.5 0.5";
+  request.json = true;
+  const run::EvalReport json = robot->evaluate_controllers(request);
+  EXPECT_EQ(json.evaluations, 1U);
+  EXPECT_FALSE(json.physics_steps.has_value());
+  EXPECT_THAT(json.text, HasSubstr("\"robot\":\"arm\",\"damage\":\"intact\""));
+  EXPECT_THAT(json.text, HasSubstr("\"end_effector\":[-0.62,"));
+  EXPECT_EQ(json.text.back(), '\n');
+  request.json = false;
+  request.damages = {"stuck:0"};  // stuck at 45 degrees: the command is ignored
+  const run::EvalReport text = robot->evaluate_controllers(request);
+  EXPECT_THAT(text.text, HasSubstr("arm (stuck:0:45): end effector (-0.4384, 0.4384) m, joint "
+                                   "angles (deg) 45.0 0.0"));
+}
+
+TEST(ArmRobotTest, EvaluateControllersRefusesTheHexapodsFieldsAndNoController) {
+  const auto robot = make_robot(arm_spec());
+  run::EvalRequest request;
+  request.params = "0.5 0.5 0.5 0.5 0.5 0.5 0.5 0.5";
+  request.slope_deg = 3.0;
+  EXPECT_THAT([&] { (void)robot->evaluate_controllers(request); },
+              ThrowsMessage<ConfigError>(HasSubstr("--robot arm: --reference, --slope, "
+                                                   "--telemetry, --dt and --euler-axes are the "
+                                                   "hexapod's")));
+  request = {};
+  EXPECT_THAT([&] { (void)robot->evaluate_controllers(request); },
+              ThrowsMessage<ConfigError>(HasSubstr("ite eval --robot arm: give a controller")));
+}
+
 }  // namespace
 }  // namespace ite::robots::arm

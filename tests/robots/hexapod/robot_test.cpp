@@ -14,6 +14,7 @@
 #include <variant>
 #include <vector>
 
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -21,6 +22,7 @@
 #include "ite/core/rng.hpp"
 #include "ite/robots/hexapod/controller.hpp"
 #include "ite/robots/hexapod/descriptor.hpp"
+#include "ite/robots/hexapod/evaluator.hpp"
 #include "ite/robots/hexapod/model.hpp"
 #include "ite/robots/hexapod/noise.hpp"
 #include "ite/robots/registry.hpp"
@@ -260,6 +262,56 @@ TEST(HexapodRobotTest, CheckMapRefusesOtherRobotsAndEmptyMaps) {
   empty.elites.clear();
   EXPECT_THAT([&] { robot.check_map(empty, "--map empty"); },
               ThrowsMessage<ConfigError>(HasSubstr("--map empty: the map has no entries")));
+}
+
+TEST(HexapodRobotTest, EvaluateControllersReportsWhatTheEvaluatorMeasures) {
+  const std::unique_ptr<run::Robot> robot = robots::make_robot(run::RobotSpec{});
+  run::EvalRequest request;
+  request.reference = true;
+  request.damages = {"shortened:2:0.8"};
+  request.slope_deg = 1.0;
+  request.json = true;
+  std::size_t last_done = 0;
+  request.on_done = [&](std::size_t done, std::size_t total) {
+    EXPECT_EQ(total, 1U);
+    last_done = done;
+  };
+  const run::EvalReport report = robot->evaluate_controllers(request);
+  // the same trial, run directly
+  const sim::RobotModel model = build_model(HexapodParams{}, parse_damages({"shortened:2:0.8"}));
+  sim::WorldConfig world;
+  world.slope_rad = 1.0 * std::numbers::pi / 180.0;
+  HexapodEvaluator evaluator(model, world, EvalConfig{}.for_physics(sim::Physics::kOde),
+                             ode_plant_factory());
+  const TrialResult direct = evaluator.run(reference_gait());
+  ASSERT_TRUE(direct.alive()) << direct.reason;
+  EXPECT_EQ(report.evaluations, 1U);
+  EXPECT_EQ(report.threads, 1);
+  EXPECT_EQ(last_done, 1U);
+  ASSERT_TRUE(report.physics_steps.has_value());
+  EXPECT_EQ(*report.physics_steps, direct.num_steps);
+  EXPECT_THAT(report.text, HasSubstr("\"line\":1,\"alive\":true,\"status\":\"alive\""));
+  EXPECT_THAT(report.text, HasSubstr(fmt::format("\"fitness\":{}", direct.fitness_m)));
+  request.json = false;
+  EXPECT_THAT(robot->evaluate_controllers(request).text,
+              HasSubstr("damage: shortened:2:0.8, slope 1 deg\n"));
+}
+
+TEST(HexapodRobotTest, EvaluateControllersRefusesBadRequests) {
+  const std::unique_ptr<run::Robot> robot = robots::make_robot(run::RobotSpec{});
+  run::EvalRequest request;
+  EXPECT_THAT([&] { (void)robot->evaluate_controllers(request); },
+              ThrowsMessage<ConfigError>(HasSubstr(
+                  "ite eval: give exactly one of --reference, --params or --params-file")));
+  request.reference = true;
+  request.euler_axes = 2;
+  EXPECT_THAT([&] { (void)robot->evaluate_controllers(request); },
+              ThrowsMessage<ConfigError>(HasSubstr("--euler-axes 2: expected 1 or 3")));
+  request.euler_axes = 1;
+  request.variant = "walk";
+  EXPECT_THAT([&] { (void)robot->evaluate_controllers(request); },
+              ThrowsMessage<ConfigError>(
+                  HasSubstr("--variant 'walk': expected 'map' or 'adaptation'")));
 }
 
 TEST(HexapodRobotTest, AdaptationSettingsAreThePapers) {

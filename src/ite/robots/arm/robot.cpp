@@ -1,12 +1,15 @@
 #include "ite/robots/arm/robot.hpp"
 
 #include <cmath>
+#include <numbers>
 #include <utility>
 #include <vector>
 
 #include <fmt/core.h>
+#include <nlohmann/json.hpp>
 
 #include "ite/core/error.hpp"
+#include "ite/core/genome_text.hpp"
 #include "ite/core/version.hpp"
 #include "ite/robots/arm/adaptation.hpp"
 #include "ite/robots/arm/evaluator.hpp"
@@ -191,6 +194,69 @@ run::AdaptationSettings ArmRobot::adaptation_settings() const {
   s.start.assign(static_cast<std::size_t>(kNumJoints), 0.5);  // the straight arm
   // the defaults: no observation noise, performance in m
   return s;
+}
+
+namespace {
+
+/// the arm's genome text (--params, --params-file): the reader of every robot (core/genome_text)
+const GenomeText kArmGenome{
+    .genome_dim = kNumJoints,
+    .what = "joint commands in [0, 1] (the genome: angle = (g - 0.5) pi)"};
+
+/// one evaluated controller as `ite eval --robot arm` reports it
+std::string eval_line(const Damage& damage, const std::vector<double>& genome,
+                      const qd::Evaluation& e, bool json) {
+  const JointAngles actual = damage.apply(angles_of_genome(genome));
+  if (json) {
+    nlohmann::ordered_json j;
+    j["robot"] = "arm";
+    j["damage"] = damage.to_string();
+    j["params"] = genome;
+    j["angles_rad"] = std::vector<double>(actual.begin(), actual.end());
+    j["end_effector"] = e.descriptor;
+    j["performance"] = e.fitness;
+    return j.dump() + "\n";
+  }
+  std::string angles;
+  for (const double a : actual) {
+    angles += fmt::format(" {:.1f}", a * 180.0 / std::numbers::pi);
+  }
+  return fmt::format(
+      "arm ({}): end effector ({:.4f}, {:.4f}) m, joint angles (deg){}, performance "
+      "-variance = {:.5f} rad^2\n",
+      damage.to_string(), e.descriptor[0], e.descriptor[1], angles, e.fitness);
+}
+
+}  // namespace
+
+run::EvalReport ArmRobot::evaluate_controllers(const run::EvalRequest& r) const {
+  if (r.reference || r.slope_deg != 0.0 || !r.telemetry.empty() || r.dt_s != 0.0
+      || r.euler_axes != 1) {
+    throw ConfigError("--robot arm: --reference, --slope, --telemetry, --dt and --euler-axes "
+                      "are the hexapod's");
+  }
+  const Damage damage = parse_damages(r.damages);
+  std::vector<std::vector<double>> genomes;
+  if (!r.params.empty()) {
+    genomes.push_back(parse_genome_text(r.params, "--params", kArmGenome));
+  }
+  if (!r.params_file.empty()) {
+    for (GenomeLine& g : read_genome_file(r.params_file, kArmGenome)) {
+      genomes.push_back(std::move(g.genome));
+    }
+  }
+  if (genomes.empty()) {
+    throw ConfigError(
+        "ite eval --robot arm: give a controller with --params \"g0 ... g7\" (8 "
+        "values in [0, 1]) or --params-file FILE");
+  }
+  ArmEvaluator evaluator(damage);
+  run::EvalReport report;
+  for (const std::vector<double>& genome : genomes) {
+    report.text += eval_line(damage, genome, evaluator.evaluate(genome), r.json);
+  }
+  report.evaluations = genomes.size();
+  return report;
 }
 
 }  // namespace ite::robots::arm

@@ -63,6 +63,11 @@ class ArmRobot final : public run::Robot {
   /// (every gene 0.5); no observation noise; performance in m
   [[nodiscard]] run::AdaptationSettings adaptation_settings() const override;
 
+  /// `ite eval --robot arm`: the controllers of `--params` and `--params-file` (both may be
+  /// given) on the arm with the request's damages; one line (or JSON object) each: end
+  /// effector, joint angles and performance. The hexapod's fields are refused.
+  [[nodiscard]] run::EvalReport evaluate_controllers(const run::EvalRequest& request) const override;
+
   [[nodiscard]] bool adaptation_variant() const { return adaptation_; }
 
   [[nodiscard]] const Damage& damage() const { return damage_; }

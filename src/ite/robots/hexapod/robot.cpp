@@ -1,11 +1,18 @@
 #include "ite/robots/hexapod/robot.hpp"
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <numbers>
 #include <utility>
+#include <vector>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
+#include "ite/core/atomic_file.hpp"
 #include "ite/core/error.hpp"
+#include "ite/core/parallel.hpp"
 #include "ite/core/version.hpp"
 #include "ite/qd/cvt.hpp"
 #include "ite/qd/emitter_config.hpp"
@@ -13,7 +20,9 @@
 #include "ite/robots/hexapod/controller.hpp"
 #include "ite/robots/hexapod/descriptor.hpp"
 #include "ite/robots/hexapod/descriptor_evaluator.hpp"
+#include "ite/robots/hexapod/evaluator.hpp"
 #include "ite/robots/hexapod/model.hpp"
+#include "ite/robots/hexapod/params_io.hpp"
 
 namespace ite::robots::hexapod {
 
@@ -166,6 +175,236 @@ run::AdaptationSettings HexapodRobot::adaptation_settings() const {
   s.start.assign(reference.begin(), reference.end());
   s.default_noise = "paper";
   return s;
+}
+
+// ---- ite eval ----------------------------------------------------------------------------------
+
+namespace {
+
+/// The telemetry of one trial as CSV, one row per physics step.
+std::string telemetry_csv(const Telemetry& t) {
+  std::string out = "time_s,x_m,y_m,z_m,qw,qx,qy,qz,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s";
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    out += fmt::format(",contact{}", leg);
+  }
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    out += fmt::format(",fx{0}_n,fy{0}_n,fz{0}_n", leg);
+  }
+  for (int j = 0; j < kNumJoints; ++j) {
+    out += fmt::format(",angle{}_rad", j);
+  }
+  for (int j = 0; j < kNumJoints; ++j) {
+    out += fmt::format(",torque{}_nm", j);
+  }
+  out += "\n";
+  for (std::size_t k = 0; k < t.time_s.size(); ++k) {
+    const Eigen::Vector3d& p = t.base_position_m[k];
+    const Eigen::Quaterniond& q = t.base_orientation[k];
+    const Eigen::Vector3d& v = t.base_linear_velocity_m_s[k];
+    const Eigen::Vector3d& w = t.base_angular_velocity_rad_s[k];
+    // full precision (the shortest text that reads back as the same double), so that traces
+    // can be compared where departures start (1e-9 m and below)
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                       t.time_s[k], p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z(), v.x(), v.y(),
+                       v.z(), w.x(), w.y(), w.z());
+    for (bool c : t.foot_contact[k]) {
+      out += c ? ",1" : ",0";
+    }
+    for (const Eigen::Vector3d& f : t.foot_force_n[k]) {
+      out += fmt::format(",{},{},{}", f.x(), f.y(), f.z());
+    }
+    for (double a : t.joint_angle_rad[k]) {
+      out += fmt::format(",{}", a);
+    }
+    for (double tq : t.joint_torque_nm[k]) {
+      out += fmt::format(",{}", tq);
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+const char* status_name(TrialResult::Status s) {
+  switch (s) {
+    case TrialResult::Status::kAlive:
+      return "alive";
+    case TrialResult::Status::kDied:
+      return "died";
+    case TrialResult::Status::kInvalid:
+      return "invalid";
+  }
+  return "?";
+}
+
+nlohmann::ordered_json to_json(int line, const TrialResult& r) {
+  nlohmann::ordered_json j;
+  j["line"] = line;
+  j["alive"] = r.alive();
+  j["status"] = status_name(r.status);
+  if (r.alive()) {
+    j["fitness"] = r.fitness_m;
+    j["descriptor"] = r.duty_factors;
+    j["cell"] = r.cell;
+  } else {
+    j["fitness"] = nullptr;
+    j["descriptor"] = nullptr;
+    j["cell"] = nullptr;
+  }
+  j["reason"] = r.reason;
+  return j;
+}
+
+std::string fixed_list(const std::array<double, kNumLegs>& v) {
+  std::string s;
+  for (double x : v) {
+    s += fmt::format("{}{:.2f}", s.empty() ? "" : " ", x);
+  }
+  return s;
+}
+
+std::string int_list(const std::array<int, kNumLegs>& v) {
+  std::string s;
+  for (int x : v) {
+    s += fmt::format("{}{}", s.empty() ? "" : " ", x);
+  }
+  return s;
+}
+
+/// the controllers of the request: --reference, --params or --params-file (one of them)
+std::vector<ParamsLine> eval_inputs(const run::EvalRequest& r) {
+  const int num_sources =
+      (r.reference ? 1 : 0) + (r.params.empty() ? 0 : 1) + (r.params_file.empty() ? 0 : 1);
+  if (num_sources != 1) {
+    throw ConfigError("ite eval: give exactly one of --reference, --params or --params-file");
+  }
+  if (r.reference) {
+    return {{1, reference_gait()}};
+  }
+  if (!r.params.empty()) {
+    return {{1, parse_params(r.params, "--params")}};
+  }
+  return read_params_file(r.params_file);
+}
+
+/// the simulated hexapod of `ite eval`: damaged, on its slope, on its engine, at its step
+struct EvalSetup {
+  Damage damage;
+  EvalConfig config;
+  sim::Physics physics{sim::Physics::kOde};
+  sim::mujoco::MujocoConfig mujoco;
+  sim::WorldConfig world;
+};
+
+EvalSetup eval_setup(const run::EvalRequest& r) {
+  EvalSetup t;
+  if (!std::isfinite(r.slope_deg) || r.slope_deg < -20.0 || r.slope_deg > 20.0) {
+    throw ConfigError(fmt::format("--slope {}: expected degrees in [-20, 20]", r.slope_deg));
+  }
+  t.damage = parse_damages(r.damages);
+  if (r.variant == "map") {
+    t.config.variant = EvalConfig::Variant::kMapCreation;
+  } else if (r.variant == "adaptation") {
+    t.config.variant = EvalConfig::Variant::kAdaptation;
+  } else {
+    throw ConfigError(fmt::format("--variant '{}': expected 'map' or 'adaptation'", r.variant));
+  }
+  t.physics = sim::parse_physics(r.physics, "--physics");
+  if (r.euler_axes != 1 && r.euler_axes != 3) {
+    throw ConfigError(fmt::format("--euler-axes {}: expected 1 or 3", r.euler_axes));
+  }
+  if (r.euler_axes == 3 && t.physics != sim::Physics::kOde) {
+    throw ConfigError("--euler-axes 3: the 2015 servo's motor rows exist on ODE only");
+  }
+  t.world.servo.all_euler_axes = r.euler_axes == 3;
+  if (r.dt_s != 0.0 && t.physics == sim::Physics::kMujoco) {
+    // MuJoCo: the physics step under the unchanged 0.015 s control step
+    if (!std::isfinite(r.dt_s) || r.dt_s <= 0.0 || r.dt_s > 0.015) {
+      throw ConfigError(
+          fmt::format("--dt {}: expected a MuJoCo physics step in (0, 0.015] s", r.dt_s));
+    }
+    t.mujoco.timestep_s = r.dt_s;
+  } else if (r.dt_s != 0.0) {
+    // the same protocol and the same contact spring and damper at another step
+    t.world = t.world.with_contact_time_step(t.config.dt_s, r.dt_s);
+    t.config = t.config.with_time_step(r.dt_s);
+  }
+  t.config = t.config.for_physics(t.physics);
+  t.world.slope_rad = r.slope_deg * std::numbers::pi / 180.0;
+  return t;
+}
+
+/// the table of `ite eval` (without --json)
+std::string eval_table(const run::EvalRequest& r, const EvalSetup& t,
+                       const std::vector<ParamsLine>& inputs,
+                       const std::vector<TrialResult>& results) {
+  std::string out = fmt::format(
+      "hexapod on {}, {}, damage: {}, slope {} deg\n", sim::engine_version(t.physics),
+      t.config.variant == EvalConfig::Variant::kMapCreation
+          ? "map-creation trial (the 2015 death rules)"
+          : "adaptation trial (2015: a fall scores 0 m)",
+      t.damage.to_string(), r.slope_deg);
+  out += fmt::format("{:>6}  {:<8} {:>10}  {:<29}  {:<11}  {}\n", "line", "status", "distance",
+                     "duty factors (legs 0..5)", "cell", "reason");
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    const TrialResult& res = results[i];
+    if (res.alive()) {
+      out += fmt::format("{:>6}  {:<8} {:>8.2f} m  {:<29}  {:<11}  {}\n", inputs[i].line,
+                         status_name(res.status), res.fitness_m, fixed_list(res.duty_factors),
+                         int_list(res.cell), res.reason);
+    } else {
+      out += fmt::format("{:>6}  {:<8} {:>10}  {:<29}  {:<11}  {}\n", inputs[i].line,
+                         status_name(res.status), "-", "-", "-", res.reason);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+run::EvalReport HexapodRobot::evaluate_controllers(const run::EvalRequest& r) const {
+  const std::vector<ParamsLine> inputs = eval_inputs(r);
+  const EvalSetup t = eval_setup(r);
+  const sim::PlantFactory factory = sim::plant_factory(t.physics, t.mujoco);
+  const sim::RobotModel model = build_model(HexapodParams{}, t.damage);
+  std::vector<std::array<double, kNumParams>> params;
+  params.reserve(inputs.size());
+  for (const auto& in : inputs) {
+    params.push_back(in.params);
+  }
+  run::EvalReport report;
+  report.threads = std::min<int>(resolve_num_threads(r.threads), static_cast<int>(params.size()));
+  if (!r.telemetry.empty() && params.size() != 1) {
+    throw ConfigError(fmt::format("--telemetry {}: records one trial, but {} controllers were given",
+                                  r.telemetry.string(), params.size()));
+  }
+  std::vector<TrialResult> results;
+  if (!r.telemetry.empty()) {
+    HexapodEvaluator evaluator(model, t.world, t.config, factory);
+    Telemetry telemetry;
+    results.push_back(evaluator.run(params[0], &telemetry));
+    write_file_atomically(r.telemetry, telemetry_csv(telemetry));
+  } else {
+    const auto on_done = [&](std::size_t done) {
+      if (r.on_done) {
+        r.on_done(done, params.size());
+      }
+    };
+    results = evaluate_all(model, t.world, t.config, params, report.threads, on_done, factory);
+  }
+  if (r.json) {
+    for (std::size_t i = 0; i < results.size(); ++i) {
+      report.text += to_json(inputs[i].line, results[i]).dump() + "\n";
+    }
+  } else {
+    report.text = eval_table(r, t, inputs, results);
+  }
+  report.evaluations = results.size();
+  long steps = 0;
+  for (const auto& res : results) {
+    steps += res.num_steps;
+  }
+  report.physics_steps = steps;
+  return report;
 }
 
 }  // namespace ite::robots::hexapod

@@ -58,6 +58,12 @@ class HexapodRobot final : public run::Robot {
   /// 2015 observation noise ("paper", noise.hpp)
   [[nodiscard]] run::AdaptationSettings adaptation_settings() const override;
 
+  /// `ite eval` on the hexapod: the request's controllers (its reference gait, `--params` or a
+  /// params file) in the request's condition (damage, slope, variant, physics, step, servo
+  /// rows; this robot's config is not used), evaluated on `threads` threads; `telemetry`
+  /// records one trial. The report: one JSON object per controller, or the header and table.
+  [[nodiscard]] run::EvalReport evaluate_controllers(const run::EvalRequest& request) const override;
+
   /// the resolved map configuration
   [[nodiscard]] const MapRunConfig& config() const { return config_; }
   [[nodiscard]] const Damage& damage() const { return damage_; }

@@ -6,9 +6,12 @@
 #include <sstream>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
 #include "ite/core/error.hpp"
+#include "ite/core/genome_text.hpp"
+#include "ite/core/parallel.hpp"
 #include "ite/core/version.hpp"
 #include "ite/io/toml_config.hpp"
 #include "ite/qd/grid.hpp"
@@ -183,7 +186,7 @@ MjcfMapRunConfig load_map_run_config(const std::filesystem::path& path) {
   return c;
 }
 
-MjcfRobot::MjcfRobot(const run::RobotSpec& spec) {
+MjcfRobot::MjcfRobot(const run::RobotSpec& spec) : spec_(spec) {
   (void)parse_robot_flag(spec.name);
   refuse_inapplicable(spec);
   const bool resumed = is_map_run_config(spec.config);
@@ -321,6 +324,107 @@ run::AdaptationSettings MjcfRobot::adaptation_settings() const {
   s.bo_params.genome_dim = model_->config().genome_dim();
   s.default_noise = "none";
   return s;
+}
+
+namespace {
+
+/// Flags given where they do not apply, collected for one error that names them all.
+class Refused {
+ public:
+  void check(bool given, const char* flag) {
+    if (given) {
+      flags_ += fmt::format("{}{}", flags_.empty() ? "" : ", ", flag);
+      ++count_;
+    }
+  }
+
+  /// @throws ite::ConfigError "PREFIX: --a, --b do not apply to WHAT" when any was given
+  void throw_if_any(const std::string& prefix, const std::string& what) const {
+    if (count_ > 0) {
+      throw ConfigError(fmt::format("{}: {} {} not apply to {}", prefix, flags_,
+                                    count_ == 1 ? "does" : "do", what));
+    }
+  }
+
+ private:
+  std::string flags_;
+  int count_{0};
+};
+
+/// an MJCF robot's genome text (--params, --params-file): the reader of every robot
+GenomeText genome_text(std::size_t dim) {
+  return GenomeText{.genome_dim = dim,
+                    .prefixed_dim = 0,
+                    .what = "parameters in [0, 1] (3 per signal group)"};
+}
+
+/// one evaluated controller as `ite eval --robot mjcf:...` reports it
+std::string eval_line(int line, const qd::Evaluation& r, bool json) {
+  if (json) {
+    nlohmann::ordered_json j;
+    j["line"] = line;
+    j["alive"] = r.valid;
+    j["fitness"] = r.valid ? nlohmann::json(r.fitness) : nlohmann::json(nullptr);
+    j["descriptor"] = r.valid ? nlohmann::json(r.descriptor) : nlohmann::json(nullptr);
+    j["reason"] = r.reason;
+    return j.dump() + "\n";
+  }
+  if (r.valid) {
+    std::string duty;
+    for (double d : r.descriptor) {
+      duty += fmt::format(" {:.2f}", d);
+    }
+    return fmt::format("{:>6}  alive {:>8.3f} m  duty factors{}\n", line, r.fitness, duty);
+  }
+  return fmt::format("{:>6}  invalid  {}\n", line, r.reason);
+}
+
+}  // namespace
+
+run::EvalReport MjcfRobot::evaluate_controllers(const run::EvalRequest& r) const {
+  Refused refused;
+  refused.check(r.reference, "--reference");
+  refused.check(r.variant != "map", "--variant");
+  refused.check(r.dt_s != 0.0, "--dt");
+  refused.check(!r.telemetry.empty(), "--telemetry");
+  refused.check(r.euler_axes != 1, "--euler-axes");
+  refused.check(r.physics != "ode" && r.physics != "mujoco", "--physics");
+  refused.throw_if_any("--robot " + spec_.name,
+                       "an MJCF robot (its trial comes from its robot config, on MuJoCo)");
+  run::RobotSpec spec = spec_;
+  if (!r.damages.empty()) {
+    spec.damages = r.damages;
+  }
+  if (r.slope_deg != 0.0) {
+    spec.slope_deg = r.slope_deg;
+  }
+  const MjcfRobot robot(spec);  // damaged, on its slope
+  const std::size_t dim = robot.genome_dim();
+  std::vector<GenomeLine> genomes;
+  if (r.params.empty() == r.params_file.empty()) {
+    throw ConfigError("ite eval --robot mjcf:...: give exactly one of --params or --params-file");
+  }
+  if (!r.params.empty()) {
+    genomes.push_back({1, parse_genome_text(r.params, "--params", genome_text(dim))});
+  } else {
+    genomes = read_genome_file(r.params_file, genome_text(dim));
+  }
+  std::vector<qd::Evaluation> results(genomes.size());
+  run::EvalReport report;
+  report.threads = std::min<int>(resolve_num_threads(r.threads), static_cast<int>(genomes.size()));
+  parallel_for_each_index(
+      genomes.size(), report.threads, [&] { return robot.make_evaluator(); },
+      [&](qd::Evaluator& e, std::size_t i) { results[i] = e.evaluate(genomes[i].genome); });
+  if (!r.json) {
+    report.text = fmt::format("{} on {} ({}): {} signal groups, {} feet\n", spec_.name,
+                              sim::engine_version(sim::Physics::kMujoco), robot.condition(),
+                              dim / 3, robot.descriptor_dim());
+  }
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    report.text += eval_line(genomes[i].line, results[i], r.json);
+  }
+  report.evaluations = results.size();
+  return report;
 }
 
 }  // namespace ite::robots::mjcf

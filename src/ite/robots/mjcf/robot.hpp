@@ -104,12 +104,18 @@ class MjcfRobot final : public run::Robot {
   /// the policy gradient (the map's best entry) and no observation noise by default
   [[nodiscard]] run::AdaptationSettings adaptation_settings() const override;
 
+  /// `ite eval --robot mjcf:...`: the controllers of `--params` or `--params-file` on this robot
+  /// with the request's damages and slope (when given), on `threads` threads; one line (or
+  /// JSON object) each, after a header line. The hexapod's fields are refused.
+  [[nodiscard]] run::EvalReport evaluate_controllers(const run::EvalRequest& request) const override;
+
   /// the compiled robot (its config with the damage applied)
   [[nodiscard]] const MjcfModel& model() const { return *model_; }
   /// the map run config (for a robot not built from one: what a new run would write)
   [[nodiscard]] const MjcfMapRunConfig& run_config() const { return run_; }
 
  private:
+  run::RobotSpec spec_;  ///< what it was built from
   MjcfMapRunConfig run_;
   std::unique_ptr<MjcfModel> model_;
   std::string condition_;
