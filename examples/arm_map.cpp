@@ -29,8 +29,8 @@ int main(int argc, char** argv) {
     }
     spec.evaluations = evaluations;
     const auto robot = ite::robots::make_robot(spec);
-    ite::run::MapRun run = resume ? ite::run::MapRun::resume(dir, *robot)
-                                  : ite::run::MapRun::create(dir, *robot);
+    ite::run::MapRun run =
+        resume ? ite::run::MapRun::resume(dir, *robot) : ite::run::MapRun::create(dir, *robot);
     const auto progress = [](const ite::run::MapProgress& p) {
       if (p.generation % 10 == 0) {
         std::printf("%8llu evaluations, coverage %5.1f%%\n",

@@ -31,20 +31,27 @@ int main(int argc, char** argv) {
     ite::Rng noise_rng = ite::Rng::derive(1, 2);
     ite::run::AdaptationOptions options;
     options.noise = [&](double m) { return ite::robots::hexapod::paper_noise(m, noise_rng); };
-    options.on_trial = [](const ite::run::TrialRecord& r, const ite::adapt::Adapter& a) {
-      std::printf("trial %2d: cell %6lld, predicted %.3f m, measured %.3f m, best %.3f m\n",
+    double best_observed = -1e300;
+    double best_measured = 0.0;  // what the controller observed best really does (no noise)
+    options.on_trial = [&](const ite::run::TrialRecord& r, const ite::adapt::Adapter& a) {
+      if (r.trial.observed > best_observed) {
+        best_observed = r.trial.observed;
+        best_measured = r.measured;
+      }
+      std::printf("trial %2d: cell %6lld, predicted %.3f m, measured %.3f m, observed %.3f m\n",
                   a.num_trials(), static_cast<long long>(r.trial.proposal.cell_index),
-                  r.trial.proposal.mean, r.measured, r.trial.best_observed);
+                  r.trial.proposal.mean, r.measured, r.trial.observed);
     };
-    const ite::run::AdaptationRun run =
-        ite::run::run_adaptation(*adapter, ite::run::robot_trial(*robot), options);
-    const ite::adapt::Trial& best = adapter->result().best();
-    std::printf("%s: %s after %zu trials, best %.3f m (cell %lld)\n",
-                robot->description().c_str(),
-                run.stop_reason == ite::adapt::StopReason::kCriterionMet ? "stopped"
-                                                                         : "budget used",
-                run.trials.size(), best.observed,
-                static_cast<long long>(best.proposal.cell_index));
+    const ite::run::TrialFn trial = ite::run::robot_trial(*robot);
+    const ite::run::AdaptationRun run = ite::run::run_adaptation(*adapter, trial, options);
+    ite::adapt::Proposal reference_gait;
+    reference_gait.genome = robot->adaptation_settings().start;
+    const double reference = trial(reference_gait).fitness;
+    std::printf(
+        "%s: %s after %zu trials; best %.3f m, the reference gait %.3f m: gain %.3f m\n",
+        robot->description().c_str(),
+        run.stop_reason == ite::adapt::StopReason::kCriterionMet ? "stopped" : "budget used",
+        run.trials.size(), best_measured, reference, best_measured - reference);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

@@ -8,12 +8,12 @@
 #include <filesystem>
 #include <numbers>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include "apps/cli_runner.hpp"
 #include "ite/core/error.hpp"
@@ -35,8 +35,8 @@ fs::path shipped_map() {
 }
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() /
-                       ("ite_hexapod_experiment_" + std::to_string(getpid()) + "_" + name);
+  const fs::path dir = fs::temp_directory_path()
+                       / ("ite_hexapod_experiment_" + std::to_string(getpid()) + "_" + name);
   fs::remove_all(dir);
   return dir;
 }
@@ -108,8 +108,8 @@ TEST(HexapodExperimentTest, AnInterruptedExperimentResumesToTheRowsOfAnUninterru
       adapt::Repertoire::from_elites(io::read_map(shipped_map()).elites);
   const std::size_t last = cells.size() - 1;
   const Cell& c = cells[last];
-  const CellResult r = run_cell(plan, c, repertoire, cell_seed(7, last),
-                                expected[last].reference, "ode");
+  const CellResult r =
+      run_cell(plan, c, repertoire, cell_seed(7, last), expected[last].reference, "ode");
   EXPECT_EQ(rows_of({r}), rows_of({expected[last]}));
   EXPECT_EQ(r.curve.size(), static_cast<std::size_t>(r.trials));
   fs::remove_all(whole);
