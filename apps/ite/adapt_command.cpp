@@ -17,10 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "apps/ite/arm_commands.hpp"
 #include "apps/ite/cli_checks.hpp"
 #include "apps/ite/commands.hpp"
-#include "apps/ite/mjcf_commands.hpp"
 #include "apps/ite/physics_option.hpp"
 #include "ite/adapt/bo_no_prior.hpp"
 #include "ite/adapt/bo_params.hpp"
@@ -34,17 +32,15 @@
 #include "ite/core/file_lock.hpp"
 #include "ite/core/rng.hpp"
 #include "ite/io/map_io.hpp"
-#include "ite/robots/hexapod/damage.hpp"
-#include "ite/robots/hexapod/evaluator.hpp"
-#include "ite/robots/hexapod/model.hpp"
 #include "ite/robots/hexapod/noise.hpp"
+#include "ite/robots/registry.hpp"
 #include "ite/run/adaptation.hpp"
+#include "ite/run/robot.hpp"
+#include "ite/sim/physics.hpp"
 
 namespace ite::app {
 
 namespace {
-
-namespace hx = ite::robots::hexapod;
 
 struct AdaptOptions {
   std::string robot{"hexapod"};
@@ -168,47 +164,6 @@ void run_external(const AdaptOptions& opt, const adapt::Repertoire& repertoire, 
   std::fflush(stdout);
 }
 
-/// The robot adapted in simulation: the hexapod (its 2015 adaptation simulator) or a user's MJCF
-/// robot, damaged; `trial` runs one trial.
-struct SimulatedRobot {
-  std::string description;  ///< for the header line
-  std::string condition;    ///< the damage (and slope), as `--json` reports it
-  run::TrialFn trial;
-  std::optional<double> reference;  ///< the hexapod's reference gait's performance here
-  // the hexapod's evaluator keeps references to its model and world: they live here
-  std::optional<sim::RobotModel> model;
-  sim::WorldConfig world;
-  std::unique_ptr<hx::HexapodEvaluator> hexapod;
-  std::unique_ptr<MjcfAdaptRobot> mjcf;
-};
-
-/// The damaged hexapod, simulated as in the 2015 adaptation experiments, with the map's physics
-/// unless --physics says otherwise (a reality gap).
-void make_hexapod(const AdaptOptions& opt, const io::MapFile& map, SimulatedRobot& robot) {
-  const hx::Damage damage = hx::parse_damages(opt.damages);
-  robot.model.emplace(hx::build_model(hx::HexapodParams{}, damage));
-  robot.world.slope_rad = slope_flag_rad(opt.slope_deg);
-  const PhysicsChoice physics =
-      resolve_physics(opt.physics.empty() ? map.info.physics : opt.physics);
-  if (sim::physics_name(physics.physics) != map.info.physics) {
-    fmt::print(stderr, "warning: reality gap: the map was made with {} physics, the damaged "
-               "robot is simulated with {} (docs/mujoco.md)\n", map.info.physics,
-               sim::physics_name(physics.physics));
-  }
-  hx::EvalConfig config;
-  config.variant = hx::EvalConfig::Variant::kAdaptation;
-  config = config.for_physics(physics.physics);
-  robot.hexapod =
-      std::make_unique<hx::HexapodEvaluator>(*robot.model, robot.world, config, physics.factory());
-  robot.condition = damage.to_string();
-  robot.description = fmt::format("the hexapod ({}, slope {} deg)", robot.condition,
-                                  opt.slope_deg);
-  robot.reference = robot.hexapod->run(hx::reference_gait()).fitness_m;
-  robot.trial = [evaluator = robot.hexapod.get()](const adapt::Proposal& p) {
-    return evaluator->evaluate(p.genome);
-  };
-}
-
 /// The trace CSV of a simulated adaptation, one row per trial.
 std::string trace_header(std::size_t num_behaviour) {
   std::string csv = "trial,entry,cell,prior,predicted_mean,predicted_stddev,ucb,measured,observed,"
@@ -245,8 +200,12 @@ void print_trial_line(int k, const run::TrialRecord& r) {
              fmt_num(p.stddev), r.measured, t.observed, t.best_observed, stop);
 }
 
-/// Checks the flags of `ite adapt` on a simulated robot (or, with `external`, a physical one).
-void check_adapt_flags(AdaptOptions& opt, bool mjcf, bool external) {
+/// Checks the flags of `ite adapt` on a simulated robot (or, with `external`, a physical one)
+/// adapted by the common loop; `settings` are the robot's.
+void check_adapt_flags(AdaptOptions& opt, const run::AdaptationSettings& settings, bool external) {
+  if (!opt.target.empty() || !opt.damage_set.empty()) {
+    throw ConfigError("--target and --damage-set are for --robot arm");
+  }
   if (external) {
     // a physical robot: it is damaged as it is, on the ground it stands on, and it measures
     InapplicableFlags refused;
@@ -262,11 +221,7 @@ void check_adapt_flags(AdaptOptions& opt, bool mjcf, bool external) {
   }
   if (opt.noise.empty()) {
     // the 2015 experiments' noise belongs to the paper's hexapod (its 2.5 m clamp included)
-    opt.noise = mjcf ? "none" : "paper";
-  }
-  if (mjcf && !opt.physics.empty() && opt.physics != "mujoco") {
-    throw ConfigError(fmt::format("--physics {}: an MJCF robot ({}) is simulated with mujoco",
-                                  opt.physics, opt.robot));
+    opt.noise = settings.default_noise;
   }
   if (opt.noise != "paper" && opt.noise != "none") {
     throw ConfigError(fmt::format("--noise '{}': expected 'paper' or 'none'", opt.noise));
@@ -277,24 +232,50 @@ void check_adapt_flags(AdaptOptions& opt, bool mjcf, bool external) {
                                   opt.trials));
   }
   check_trials_for_method(opt.trials > 0 ? opt.trials : 20, opt.method);
-  if (mjcf && opt.map.empty()) {
+  if (settings.default_map.empty() && opt.map.empty()) {
     throw ConfigError(fmt::format("ite adapt --robot {}: --map DIR (a map of this robot) is "
                                   "required",
                                   opt.robot));
   }
 }
 
-/// The map's entries as the adapters' search space.
-adapt::Repertoire map_repertoire(const io::MapFile& map, const std::string& map_path) {
-  if (map.elites.empty()) {
-    throw ConfigError(fmt::format("--map {}: the map has no entries", map_path));
-  }
+/// The map's entries as the adapters' search space on `robot`.
+adapt::Repertoire map_repertoire(const run::Robot& robot, const io::MapFile& map,
+                                 const std::string& map_path) {
   try {
-    return adapt::Repertoire::from_elites(map.elites);
+    return robot.repertoire(map);
   } catch (const std::invalid_argument& e) {
     throw IoError(fmt::format("--map {}: {}", map_path, e.what()));
   }
 }
+
+/// The simulated robot adapted: `robot` in the flags' condition (damage, slope, physics: the
+/// map's unless --physics says otherwise, a reality gap), on its adaptation trial.
+std::unique_ptr<run::Robot> damaged_robot(const AdaptOptions& opt, const io::MapFile& map) {
+  run::RobotSpec spec;
+  spec.name = opt.robot;
+  spec.config = opt.robot_config;
+  spec.damages = opt.damages;
+  if (opt.slope_deg != 0.0) {
+    spec.slope_deg = opt.slope_deg;
+  }
+  spec.physics = opt.physics.empty() ? map.info.physics : opt.physics;
+  spec.variant = "adaptation";
+  const std::string physics(sim::physics_name(resolve_physics(spec.physics).physics));
+  std::unique_ptr<run::Robot> robot = robots::make_robot(spec);
+  if (physics != map.info.physics) {
+    fmt::print(stderr, "warning: reality gap: the map was made with {} physics, the damaged "
+               "robot is simulated with {} (docs/mujoco.md)\n", map.info.physics, physics);
+  }
+  return robot;
+}
+
+/// The robot adapted in simulation, with what the reports say of it.
+struct SimulatedRobot {
+  std::unique_ptr<run::Robot> robot;
+  run::AdaptationSettings settings;
+  std::optional<double> reference;  ///< its reference controller's performance here, if any
+};
 
 /// `--json`: the adaptation's outcome.
 void print_json(const AdaptOptions& opt, const SimulatedRobot& robot, const adapt::Adapter& adapter,
@@ -319,7 +300,7 @@ void print_json(const AdaptOptions& opt, const SimulatedRobot& robot, const adap
     j["reference_performance"] = *robot.reference;
   }
   j["map_best_performance"] = map_best;
-  j["damage"] = robot.condition;
+  j["damage"] = robot.robot->condition();
   j["slope_deg"] = opt.slope_deg;
   j["noise"] = opt.noise;
   j["seed"] = opt.seed;
@@ -327,36 +308,50 @@ void print_json(const AdaptOptions& opt, const SimulatedRobot& robot, const adap
   fmt::print("{}\n", j.dump());
 }
 
+/// the header line and the columns of the per-trial lines
+void print_header(const AdaptOptions& opt, const SimulatedRobot& robot, const io::MapFile& map,
+                  int trials, double map_best, const std::string& map_path) {
+  fmt::print(stderr, "ite adapt: {} on {}, map {} ({} entries), noise {}, seed {}, up to {} "
+             "trials; {}\n",
+             opt.method, robot.settings.subject, map_path, map.elites.size(), opt.noise, opt.seed,
+             trials,
+             robot.reference ? fmt::format("the reference gait does {:.2f} m here",
+                                           *robot.reference)
+                             : fmt::format("the map's best entry does {:.2f} m intact", map_best));
+  fmt::print(stderr, "{:>5} {:>6} {:>9} {:>8} {:>9} {:>9} {:>9}  {}\n", "trial", "cell",
+             "predicted", "stddev", "measured", "observed", "best", "stop test");
+}
+
+/// the last line: how it ended, against the reference (or the map's best)
+void print_outcome(const AdaptOptions& opt, const SimulatedRobot& robot,
+                   const adapt::Adapter& adapter, const run::AdaptationRun& run, double map_best) {
+  const adapt::AdaptationResult& result = adapter.result();
+  const adapt::Trial& best = result.best();
+  const std::string compared =
+      robot.reference ? fmt::format("the reference gait: {:.3f} m", *robot.reference)
+                      : fmt::format("the map's best entry: {:.3f} m intact", map_best);
+  fmt::print(stderr, "ite adapt: {} after {} trials; best: trial {} with {:.3f} m (cell {}), "
+             "{}{}\n",
+             run.stop_reason == adapt::StopReason::kCriterionMet ? "stopped" : "budget used",
+             adapter.num_trials(), result.best_trial_index + 1, best.observed,
+             best.proposal.cell_index >= 0 ? std::to_string(best.proposal.cell_index) : "-",
+             compared, opt.trace.empty() ? "" : "; trace in " + opt.trace);
+}
+
 /// Simulated damage: the adapter on the simulated robot through run_adaptation, with the
 /// observation noise, a per-trial line, the trace and the JSON summary.
-void adapt_simulated(const AdaptOptions& opt, run::Method method, SimulatedRobot& robot,
+void adapt_simulated(const AdaptOptions& opt, run::Method method, const SimulatedRobot& robot,
                      const io::MapFile& map, const adapt::Repertoire& repertoire, int trials,
                      const std::string& map_path) {
-  // the map's best entry: the policy gradient's start on a user's robot (on the hexapod it
-  // starts, as in the paper, from the reference gait)
+  // the map's best entry: the policy gradient's start on a robot without a reference gait
   const double map_best = std::max_element(map.elites.begin(), map.elites.end(),
                                            [](const qd::Elite& a, const qd::Elite& b) {
                                              return a.fitness < b.fitness;
                                            })->fitness;
-  run::AdaptationSettings settings;
-  settings.bo_params.genome_dim = static_cast<int>(map.genome_dim);
-  if (!robot.mjcf) {
-    const auto ref = hx::reference_gait();
-    settings.start.assign(ref.begin(), ref.end());
-  }
   const std::unique_ptr<adapt::Adapter> adapter =
-      run::make_adapter(method, repertoire, trials, opt.seed, settings);
+      run::make_adapter(method, repertoire, trials, opt.seed, robot.settings);
   if (!opt.quiet) {
-    fmt::print(stderr, "ite adapt: {} on {}, map {} ({} entries), noise {}, seed {}, up to {} "
-               "trials; {}\n",
-               opt.method, robot.description, map_path, map.elites.size(), opt.noise, opt.seed,
-               trials,
-               robot.reference ? fmt::format("the reference gait does {:.2f} m here",
-                                             *robot.reference)
-                               : fmt::format("the map's best entry does {:.2f} m intact",
-                                             map_best));
-    fmt::print(stderr, "{:>5} {:>6} {:>9} {:>8} {:>9} {:>9} {:>9}  {}\n", "trial", "cell",
-               "predicted", "stddev", "measured", "observed", "best", "stop test");
+    print_header(opt, robot, map, trials, map_best, map_path);
   }
   Rng noise_rng = Rng::derive(opt.seed, 2);
   std::string csv = trace_header(map.elites.front().descriptor.size());
@@ -373,68 +368,69 @@ void adapt_simulated(const AdaptOptions& opt, run::Method method, SimulatedRobot
       write_file_atomically(opt.trace, csv);  // after every trial: nothing is lost
     }
   };
-  const run::AdaptationRun run = run::run_adaptation(*adapter, robot.trial, options);
+  const run::AdaptationRun run =
+      run::run_adaptation(*adapter, run::robot_trial(*robot.robot), options);
   if (opt.json) {
     print_json(opt, robot, *adapter, run, map_best, map_path);
   }
   if (!opt.quiet) {
-    const adapt::AdaptationResult& result = adapter->result();
-    const adapt::Trial& best = result.best();
-    const std::string compared =
-        robot.reference ? fmt::format("the reference gait: {:.3f} m", *robot.reference)
-                        : fmt::format("the map's best entry: {:.3f} m intact", map_best);
-    fmt::print(stderr, "ite adapt: {} after {} trials; best: trial {} with {:.3f} m (cell {}), "
-               "{}{}\n",
-               run.stop_reason == adapt::StopReason::kCriterionMet ? "stopped" : "budget used",
-               adapter->num_trials(), result.best_trial_index + 1, best.observed,
-               best.proposal.cell_index >= 0 ? std::to_string(best.proposal.cell_index) : "-",
-               compared, opt.trace.empty() ? "" : "; trace in " + opt.trace);
+    print_outcome(opt, robot, *adapter, run, map_best);
   }
 }
 
-void run_adapt(const AdaptOptions& options) {
-  AdaptOptions opt = options;
-  const bool mjcf = is_mjcf_robot(opt.robot);
-  const bool external = opt.external || !opt.resume.empty();
-  check_adapt_flags(opt, mjcf, external);
-  const int trials = opt.trials > 0 ? opt.trials : 20;
-  const std::string map_path = opt.map.empty() ? default_map_path() : opt.map;
+/// A robot with an adaptation session of its own (the arm) runs it.
+/// @returns whether it had one
+bool own_session(const AdaptOptions& opt, const run::Robot& kind, const std::string& map_path) {
   if (!opt.trace.empty()) {
     refuse_overwriting_inputs(opt.trace, "--trace", {map_path});
   }
+  const std::optional<std::string> out = kind.adaptation_session(run::AdaptationRequest{
+      .map = map_path, .damages = opt.damages, .damage_set = opt.damage_set,
+      .target = opt.target, .method = opt.method, .trials = opt.trials, .seed = opt.seed,
+      .json = opt.json, .trace = opt.trace, .slope_deg = opt.slope_deg,
+      .external = opt.external || !opt.resume.empty(), .noise = opt.noise,
+      .log = opt.quiet ? std::function<void(const std::string&)>{}
+                       : [](const std::string& line) { fmt::print(stderr, "{}", line); }});
+  if (out) {
+    fmt::print("{}", *out);
+  }
+  return out.has_value();
+}
+
+/// flags -> robot -> its own session, or run_adaptation (simulated) / the driver (external)
+void run_adapt(const AdaptOptions& options) {
+  AdaptOptions opt = options;
+  if (!robots::knows_robot(opt.robot)) {
+    throw ConfigError("--robot '" + opt.robot + "': expected hexapod, arm or mjcf:FILE.xml");
+  }
+  run::RobotSpec spec;
+  spec.name = opt.robot;
+  spec.config = opt.robot_config;
+  const std::unique_ptr<run::Robot> kind = robots::make_robot(spec);  // which robot, intact
+  const run::AdaptationSettings settings = kind->adaptation_settings();
+  const std::string map_path = opt.map.empty() ? shipped_map(settings.default_map) : opt.map;
+  if (own_session(opt, *kind, map_path)) {
+    return;
+  }
+  const bool external = opt.external || !opt.resume.empty();
+  check_adapt_flags(opt, settings, external);
+  const int trials = opt.trials > 0 ? opt.trials : 20;
   if (external) {
     refuse_overwriting_inputs(opt.resume.empty() ? opt.log : opt.resume,
                               opt.resume.empty() ? "--log" : "--resume", {map_path});
   }
   const io::MapFile map = io::read_map(map_path);
-  SimulatedRobot robot;
-  if (mjcf) {
-    // a user's robot, damaged
-    robot.mjcf = std::make_unique<MjcfAdaptRobot>(opt.robot, opt.robot_config, opt.damages,
-                                                  opt.slope_deg);
-    robot.mjcf->check_map(map, map_path);
-  } else if (map.info.robot != "hexapod" || map.genome_dim != hx::kNumParams) {
-    throw ConfigError(fmt::format("--map {}: a {} map with {} parameters; ite adapt drives the "
-                                  "hexapod (36 parameters)",
-                                  map_path, map.info.robot, map.genome_dim));
-  }
-  const adapt::Repertoire repertoire = map_repertoire(map, map_path);
+  kind->check_map(map, "--map " + map_path);
+  SimulatedRobot robot{.robot = damaged_robot(opt, map)};
+  robot.robot->check_map(map, "--map " + map_path);
+  const adapt::Repertoire repertoire = map_repertoire(*robot.robot, map, map_path);
   if (external) {
     run_external(opt, repertoire, trials, map_path);
     return;
   }
   const run::Method method = run::parse_method(opt.method);
-  if (mjcf) {
-    robot.condition = robot.mjcf->condition();
-    robot.description = fmt::format("{} ({})", opt.robot, robot.condition);
-    robot.trial = [own = robot.mjcf.get()](const adapt::Proposal& p) {
-      const SimulatedTrial t = own->run(p.genome);
-      return qd::Evaluation{.fitness = t.measured, .descriptor = t.behaviour, .valid = true,
-                            .reason = {}};
-    };
-  } else {
-    make_hexapod(opt, map, robot);
-  }
+  robot.settings = robot.robot->adaptation_settings();
+  robot.reference = robot.robot->reference_performance();
   adapt_simulated(opt, method, robot, map, repertoire, trials, map_path);
 }
 
@@ -486,25 +482,6 @@ void add_adapt_command(CLI::App& app) {
   cmd->add_flag("--json", opt->json, "end with one JSON object on stdout");
   cmd->add_flag("--quiet", opt->quiet, "no per-trial lines on stderr");
   cmd->callback([opt] {
-    if (opt->robot == "arm") {
-      if (opt->slope_deg != 0.0 || opt->external || !opt->resume.empty()
-          || !opt->noise.empty()) {
-        throw ConfigError(
-            "--robot arm: --slope, --external, --resume and --noise are the hexapod's");
-      }
-      run_arm_adapt(ArmAdaptOptions{.map = opt->map, .damages = opt->damages,
-                                    .damage_set = opt->damage_set, .target = opt->target,
-                                    .method = opt->method, .trials = opt->trials,
-                                    .seed = opt->seed, .json = opt->json, .quiet = opt->quiet,
-                                    .trace = opt->trace});
-      return;
-    }
-    if (opt->robot != "hexapod" && !is_mjcf_robot(opt->robot)) {
-      throw ConfigError("--robot '" + opt->robot + "': expected hexapod, arm or mjcf:FILE.xml");
-    }
-    if (!opt->target.empty() || !opt->damage_set.empty()) {
-      throw ConfigError("--target and --damage-set are for --robot arm");
-    }
     run_adapt(*opt);
   });
 }

@@ -47,6 +47,10 @@ class InapplicableFlags {
   int count_{0};
 };
 
+/// A shipped map: $ITE_DATA_DIR/maps/NAME when ITE_DATA_DIR is set, else the source tree's
+/// data/maps/NAME; "" for an empty name (no shipped map).
+[[nodiscard]] std::string shipped_map(const std::string& name);
+
 /// The shipped hexapod map, the default of `ite adapt` and `ite plot adapt`:
 /// $ITE_DATA_DIR/maps/hexapod_duty when ITE_DATA_DIR is set, else the source tree's data/.
 [[nodiscard]] std::string default_map_path();

@@ -116,12 +116,15 @@ void run_eval(const EvalOptions& opt) {
 
 }  // namespace
 
-std::string default_map_path() {
-  if (const char* dir = std::getenv("ITE_DATA_DIR")) {
-    return std::string(dir) + "/maps/hexapod_duty";
+std::string shipped_map(const std::string& name) {
+  if (name.empty()) {
+    return {};
   }
-  return std::string(ITE_SOURCE_DATA_DIR) + "/maps/hexapod_duty";
+  const char* dir = std::getenv("ITE_DATA_DIR");
+  return (dir != nullptr ? std::string(dir) : std::string(ITE_SOURCE_DATA_DIR)) + "/maps/" + name;
 }
+
+std::string default_map_path() { return shipped_map("hexapod_duty"); }
 
 std::vector<double> parse_number_list(const std::string& text, const std::string& where,
                                       bool commas, bool (*accept)(double), const char* what) {

@@ -60,34 +60,6 @@ bool is_mjcf_robot(const std::string& robot) {
   return robot.rfind("mjcf:", 0) == 0;
 }
 
-struct MjcfAdaptRobot::Impl {
-  std::unique_ptr<run::Robot> robot;
-  std::string condition;
-  std::unique_ptr<qd::Evaluator> evaluator;
-
-  explicit Impl(const run::RobotSpec& spec)
-      : robot(robots::make_robot(spec)),
-        condition(robot->condition()),
-        evaluator(robot->make_evaluator()) {}
-};
-
-MjcfAdaptRobot::MjcfAdaptRobot(const std::string& robot, const std::string& robot_config,
-                               const std::vector<std::string>& damages, double slope_deg)
-    : impl_(std::make_unique<Impl>(spec_of(robot, robot_config, damages, slope_deg))) {}
-
-MjcfAdaptRobot::~MjcfAdaptRobot() = default;
-
-void MjcfAdaptRobot::check_map(const io::MapFile& map, const std::string& map_path) const {
-  impl_->robot->check_map(map, "--map " + map_path);
-}
-
-SimulatedTrial MjcfAdaptRobot::run(std::span<const double> genome) {
-  const qd::Evaluation t = impl_->evaluator->evaluate(genome);
-  return SimulatedTrial{.measured = t.valid ? t.fitness : 0.0, .behaviour = t.descriptor};
-}
-
-const std::string& MjcfAdaptRobot::condition() const { return impl_->condition; }
-
 #ifdef ITE_WITH_RENDER
 
 namespace {

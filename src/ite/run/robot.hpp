@@ -89,6 +89,32 @@ struct AdaptationSettings {
   /// "paper" (the 2015 experiments' N(0.95, 0.1²) factor, the hexapod) or "none"
   std::string default_noise{"none"};
   std::string performance_unit{"m"};
+  /// the robot adapted, in words, for the header line of `ite adapt`: "the hexapod (missing:3,
+  /// slope 0 deg)", "mjcf:quadruped.xml (intact)"
+  std::string subject;
+  /// the map adapted with when none is given: the name of a shipped map (DATA/maps/NAME, e.g.
+  /// "hexapod_duty"); empty: a map must be given
+  std::string default_map;
+};
+
+/// What `ite adapt` asks of a robot with an adaptation session of its own
+/// (`Robot::adaptation_session`): the flags as given; the robot refuses (ite::ConfigError naming
+/// them) those that do not apply to it.
+struct AdaptationRequest {
+  std::filesystem::path map;          ///< the map (the robot's default map when none was given)
+  std::vector<std::string> damages;   ///< in the robot's damage grammar
+  std::string damage_set;             ///< a named set of damage conditions (the arm's "paper")
+  std::string target;                 ///< the arm's target, "X,Y" in m; empty: its default
+  std::string method{"ite"};
+  int trials{0};                      ///< 0: the robot's default budget
+  std::uint64_t seed{1};
+  bool json{false};                   ///< the outcome as JSON on stdout
+  std::filesystem::path trace;        ///< every trial to this CSV, as it happens
+  double slope_deg{0.0};              ///< given where it may not apply: refused
+  bool external{false};               ///< a physical robot's session (`--external`, `--resume`)
+  std::string noise;                  ///< the observation model as given; empty: none given
+  /// the progress lines (stderr); empty: quiet
+  std::function<void(const std::string& line)> log;
 };
 
 /// What `ite eval` asks of a robot: which controllers, in which condition, on what, and how to
@@ -166,6 +192,23 @@ class Robot {
   /// damages and slope, over this robot's), and reports them. A robot without an `ite eval`
   /// report keeps this default.
   /// @throws ite::ConfigError on a field that does not apply, a bad controller, damage or file
+  /// `ite adapt` on a robot that runs its own session (the arm: a target to reach, the paper's
+  /// damage set, its trace and report): runs it and returns what goes to stdout. The default,
+  /// for robots adapted by the common loop (make_evaluator with variant "adaptation" through
+  /// run_adaptation), returns nothing.
+  /// @throws ite::ConfigError on a field that does not apply or a bad value
+  [[nodiscard]] virtual std::optional<std::string> adaptation_session(
+      const AdaptationRequest& request) const {
+    (void)request;
+    return std::nullopt;
+  }
+
+  /// The performance of the robot's reference controller in this condition (the hexapod's
+  /// tripod gait on the adaptation trial), reported beside an adaptation; none without one.
+  [[nodiscard]] virtual std::optional<double> reference_performance() const {
+    return std::nullopt;
+  }
+
   [[nodiscard]] virtual EvalReport evaluate_controllers(const EvalRequest& request) const {
     (void)request;
     throw ConfigError("--robot " + name() + ": ite eval has no report for this robot");

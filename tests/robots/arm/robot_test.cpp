@@ -238,5 +238,52 @@ TEST(ArmRobotTest, EvaluateControllersRefusesTheHexapodsFieldsAndNoController) {
               ThrowsMessage<ConfigError>(HasSubstr("ite eval --robot arm: give a controller")));
 }
 
+TEST(ArmRobotTest, AdaptationSessionReachesTheTargetAndRefusesTheHexapodsFlags) {
+  const auto robot = make_robot(arm_spec());
+  EXPECT_EQ(robot->adaptation_settings().default_map, "arm");
+  run::AdaptationRequest request;
+  request.map = std::filesystem::path(ITE_SOURCE_DATA_DIR) / "maps" / "arm";
+  request.json = true;
+  std::vector<std::string> lines;
+  request.log = [&](const std::string& line) { lines.push_back(line); };
+  const std::optional<std::string> out = robot->adaptation_session(request);
+  ASSERT_TRUE(out.has_value());
+  // the outcome: within the 5 cm of the stop rule, at the end effector the JSON reports
+  const std::string& j = *out;
+  EXPECT_THAT(j, HasSubstr("\"robot\":\"arm\",\"method\":\"ite\""));
+  EXPECT_THAT(j, HasSubstr("\"stopped\":true"));
+  EXPECT_THAT(j, HasSubstr("\"target\":[-0.2,0.4]"));
+  ASSERT_GE(lines.size(), 3U);
+  EXPECT_THAT(lines.front(), HasSubstr("ite adapt: ite on the arm (intact), target (-0.2, 0.4) m"));
+  EXPECT_THAT(lines.back(), HasSubstr("ite adapt: reached the target after"));
+  request.noise = "paper";
+  EXPECT_THAT([&] { (void)robot->adaptation_session(request); },
+              ThrowsMessage<ConfigError>(HasSubstr(
+                  "--robot arm: --slope, --external, --resume and --noise are the hexapod's")));
+}
+
+TEST(ArmRobotTest, OtherRobotsHaveNoAdaptationSessionOfTheirOwn) {
+  class Plain final : public run::Robot {
+   public:
+    std::string name() const override { return "plain"; }
+    std::string condition() const override { return "intact"; }
+    std::string description() const override { return "plain"; }
+    std::size_t genome_dim() const override { return 1; }
+    std::size_t descriptor_dim() const override { return 1; }
+    std::unique_ptr<qd::Evaluator> make_evaluator() const override { return nullptr; }
+    run::MapSettings map_settings() const override { return {}; }
+    void check_map(const io::MapFile&, const std::string&) const override {}
+    adapt::Repertoire repertoire(const io::MapFile& map) const override {
+      return adapt::Repertoire::from_elites(map.elites);
+    }
+    run::AdaptationSettings adaptation_settings() const override { return {}; }
+  };
+  const Plain plain;
+  EXPECT_FALSE(plain.adaptation_session(run::AdaptationRequest{}).has_value());
+  EXPECT_FALSE(plain.reference_performance().has_value());
+  EXPECT_THAT([&] { (void)plain.evaluate_controllers(run::EvalRequest{}); },
+              ThrowsMessage<ConfigError>(HasSubstr("--robot plain: ite eval has no report")));
+}
+
 }  // namespace
 }  // namespace ite::robots::arm

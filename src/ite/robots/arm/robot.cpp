@@ -1,5 +1,6 @@
 #include "ite/robots/arm/robot.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <utility>
@@ -8,6 +9,7 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
+#include "ite/core/atomic_file.hpp"
 #include "ite/core/error.hpp"
 #include "ite/core/genome_text.hpp"
 #include "ite/core/version.hpp"
@@ -192,6 +194,8 @@ run::AdaptationSettings ArmRobot::adaptation_settings() const {
   s.mboa = mboa_config();
   s.bo_params = bo_config();
   s.start.assign(static_cast<std::size_t>(kNumJoints), 0.5);  // the straight arm
+  s.subject = fmt::format("the arm ({})", damage_.to_string());
+  s.default_map = "arm";
   // the defaults: no observation noise, performance in m
   return s;
 }
@@ -257,6 +261,203 @@ run::EvalReport ArmRobot::evaluate_controllers(const run::EvalRequest& r) const 
   }
   report.evaluations = genomes.size();
   return report;
+}
+
+// ---- ite adapt --robot arm -------------------------------------------------------------------
+
+namespace {
+
+/// one adaptation of the arm to one damage condition, as `ite adapt` reports it
+struct ArmAdaptRun {
+  std::string damage;
+  int trials{0};
+  bool stopped{false};
+  double best_performance{0.0};
+  int best_trial{0};
+  std::vector<double> best_params;
+  std::vector<double> best_descriptor;
+  Point best_position;
+};
+
+/// the request with its defaults resolved and checked
+struct ArmSession {
+  const run::AdaptationRequest* request{nullptr};
+  std::string method;  ///< "ite" | "bo"
+  int trials{0};
+  std::vector<DamageCondition> conditions;
+  Point target{kDefaultTarget};
+  std::string csv;  ///< the trace so far
+};
+
+void log(const ArmSession& s, const std::string& line) {
+  if (s.request->log) {
+    s.request->log(line);
+  }
+}
+
+ArmSession arm_session(const run::AdaptationRequest& r) {
+  if (r.slope_deg != 0.0 || r.external || !r.noise.empty()) {
+    throw ConfigError("--robot arm: --slope, --external, --resume and --noise are the hexapod's");
+  }
+  ArmSession s;
+  s.request = &r;
+  s.method = r.method == "bo-params" ? "bo" : r.method;
+  if (s.method != "ite" && s.method != "bo") {
+    throw ConfigError(fmt::format("--method '{}': the arm adapts with ite (M-BOA on the map) or "
+                                  "bo (GP-UCB in the 8-D joint space)",
+                                  s.method));
+  }
+  if (r.trials < 0 || r.trials > 100000) {
+    throw ConfigError(
+        fmt::format("--trials {}: expected a number of trials in 1..100000", r.trials));
+  }
+  s.trials = r.trials > 0 ? r.trials : kDefaultMaxTrials;
+  constexpr int kMaxGpTrials = 2000;  // as apps/ite/cli_checks.hpp (both methods keep a GP)
+  if (s.trials > kMaxGpTrials) {
+    throw ConfigError(fmt::format("--trials {}: --method {} keeps a Gaussian process of every "
+                                  "trial (n^2 numbers): expected 1..{} trials (random and "
+                                  "policy-gradient take up to 100000)",
+                                  s.trials, s.method, kMaxGpTrials));
+  }
+  if (!r.damage_set.empty() && r.damage_set != "paper") {
+    throw ConfigError(fmt::format("--damage-set '{}': expected 'paper' (the 14 conditions of "
+                                  "Extended Data Fig. 7b)",
+                                  r.damage_set));
+  }
+  if (!r.damage_set.empty() && !r.damages.empty()) {
+    throw ConfigError("--damage-set paper runs its own 14 conditions: do not give --damage too");
+  }
+  if (r.damage_set == "paper") {
+    s.conditions = paper_damage_set();
+  } else {
+    const Damage damage = parse_damages(r.damages);
+    s.conditions.push_back({damage.to_string(), damage});
+  }
+  s.target = r.target.empty() ? kDefaultTarget : parse_target(r.target);
+  check_reachable(s.target);
+  s.csv =
+      "damage,trial,entry,cell,prior,predicted_mean,predicted_stddev,ucb,x_m,y_m,distance_m,"
+      "best_distance_m,stop_met,target_x_m,target_y_m\n";
+  return s;
+}
+
+/// the line and trace row of one trial
+void on_arm_trial(ArmSession& s, const Damage& damage, const run::TrialRecord& r, int k) {
+  const adapt::Proposal& p = r.trial.proposal;
+  const adapt::Trial& t = r.trial;
+  const bool stopped = t.stop_met;
+  log(s, fmt::format("{:>5} {:>6} {:>9} {:>8} {:>9.4f} {:>9.4f}  {:.4f} {} -{}{}\n", k,
+                     p.cell_index >= 0 ? std::to_string(p.cell_index) : "-",
+                     std::isfinite(p.mean) ? fmt::format("{:.4f}", p.mean) : "-",
+                     std::isfinite(p.stddev) ? fmt::format("{:.4f}", p.stddev) : "-",
+                     -r.measured, -t.best_observed, t.best_observed, stopped ? ">=" : "<",
+                     kSuccessDistanceM, stopped ? "  -> stop" : ""));
+  s.csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", damage.to_string(), k,
+                       p.entry_index, p.cell_index, p.prior, p.mean, p.stddev, p.ucb,
+                       r.behaviour[0], r.behaviour[1], -r.measured, -t.best_observed,
+                       stopped ? 1 : 0, s.target.x_m, s.target.y_m);
+  if (!s.request->trace.empty()) {
+    write_file_atomically(s.request->trace, s.csv);
+  }
+}
+
+ArmAdaptRun adapt_once(ArmSession& s, const adapt::Repertoire& repertoire, const Damage& damage) {
+  log(s, fmt::format("ite adapt: {} on the arm ({}), target ({}, {}) m, up to {} trials, stop "
+                     "within {} m\n",
+                     s.method, damage.to_string(), s.target.x_m, s.target.y_m, s.trials,
+                     kSuccessDistanceM));
+  log(s, fmt::format("{:>5} {:>6} {:>9} {:>8} {:>9} {:>9}  {}\n", "trial", "cell", "predicted",
+                     "stddev", "distance", "best", "stop test"));
+  // the same rule for both methods: stop within 5 cm (their stop_value), else the budget
+  run::AdaptationOptions options;
+  options.on_trial = [&](const run::TrialRecord& r, const adapt::Adapter& a) {
+    on_arm_trial(s, damage, r, a.num_trials());
+  };
+  const RunResult result =
+      run_adaptation(s.method == "ite" ? Method::kIte : Method::kBo, &repertoire, damage,
+                     s.target, s.request->seed, s.trials, options);
+  const std::vector<run::TrialRecord>& records = result.run.trials;
+  // the best trial: the earliest of the highest observed (as the adapter's best)
+  const auto best_it = std::max_element(
+      records.begin(), records.end(), [](const run::TrialRecord& x, const run::TrialRecord& y) {
+        return x.trial.observed < y.trial.observed;
+      });
+  const run::TrialRecord& best = *best_it;
+  ArmAdaptRun run{.damage = damage.to_string(),
+                  .trials = static_cast<int>(records.size()),
+                  .stopped = result.run.stop_reason == adapt::StopReason::kCriterionMet,
+                  .best_performance = best.trial.observed,
+                  .best_trial = static_cast<int>(best_it - records.begin()) + 1,
+                  .best_params = best.trial.proposal.genome,
+                  .best_descriptor = best.trial.proposal.descriptor,
+                  .best_position = Point{.x_m = best.behaviour[0], .y_m = best.behaviour[1]}};
+  log(s, fmt::format("ite adapt: {} after {} trials; best: trial {}, {:.4f} m from the target "
+                     "(end effector at ({:.4f}, {:.4f}))\n",
+                     run.stopped ? "reached the target" : "budget used", run.trials,
+                     run.best_trial, -run.best_performance, run.best_position.x_m,
+                     run.best_position.y_m));
+  return run;
+}
+
+nlohmann::ordered_json run_json(const ArmSession& s, const ArmAdaptRun& run) {
+  nlohmann::ordered_json j;
+  j["robot"] = "arm";
+  j["method"] = s.method;
+  j["trials"] = run.trials;
+  j["stopped"] = run.stopped;
+  j["best_performance"] = run.best_performance;
+  j["distance"] = -run.best_performance;
+  j["best_trial"] = run.best_trial;
+  j["best_params"] = run.best_params;
+  j["best_descriptor"] = run.best_descriptor;
+  j["best_position"] = {run.best_position.x_m, run.best_position.y_m};
+  j["target"] = {s.target.x_m, s.target.y_m};
+  j["damage"] = run.damage;
+  j["seed"] = s.request->seed;
+  j["map"] = s.method == "ite" ? nlohmann::ordered_json(s.request->map.string()) : nullptr;
+  return j;
+}
+
+/// `--json` of a damage set: every condition's run and the successes
+nlohmann::ordered_json damage_set_json(const ArmSession& s, const std::vector<ArmAdaptRun>& runs) {
+  nlohmann::ordered_json j;
+  j["robot"] = "arm";
+  j["method"] = s.method;
+  j["damage_set"] = s.request->damage_set;
+  int successes = 0;
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
+  for (const ArmAdaptRun& r : runs) {
+    successes += static_cast<int>(r.stopped);
+    list.push_back(run_json(s, r));
+  }
+  j["conditions"] = runs.size();
+  j["successes"] = successes;
+  j["runs"] = std::move(list);
+  return j;
+}
+
+}  // namespace
+
+std::optional<std::string> ArmRobot::adaptation_session(const run::AdaptationRequest& r) const {
+  ArmSession s = arm_session(r);
+  const std::string where = "--map " + r.map.string();
+  const io::MapFile map = io::read_map(r.map);
+  check_map(map, where);
+  const adapt::Repertoire repertoire = [&] {
+    try {
+      return target_repertoire(map.elites, s.target);
+    } catch (const std::invalid_argument& e) {
+      throw IoError(fmt::format("{}: {}", where, e.what()));
+    }
+  }();
+  std::vector<ArmAdaptRun> runs;
+  for (const DamageCondition& c : s.conditions) {
+    runs.push_back(adapt_once(s, repertoire, c.damage));
+  }
+  if (!r.json) {
+    return std::string{};
+  }
+  return (r.damage_set.empty() ? run_json(s, runs[0]) : damage_set_json(s, runs)).dump() + "\n";
 }
 
 }  // namespace ite::robots::arm

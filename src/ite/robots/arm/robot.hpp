@@ -68,6 +68,17 @@ class ArmRobot final : public run::Robot {
   /// effector, joint angles and performance. The hexapod's fields are refused.
   [[nodiscard]] run::EvalReport evaluate_controllers(const run::EvalRequest& request) const override;
 
+  /// `ite adapt --robot arm`: M-BOA on the map (method "ite") or plain BO ("bo", also
+  /// "bo-params") reaching the request's target (default kDefaultTarget) with the damaged arm,
+  /// or with each of the paper's 14 damage conditions (`damage_set` "paper"); stop within
+  /// kSuccessDistanceM, else the budget (default kDefaultMaxTrials). Progress lines go to
+  /// `request.log`, every trial to `request.trace`; returns the JSON outcome (`request.json`),
+  /// else nothing to print. The hexapod's fields (slope, external, noise) are refused.
+  /// @throws ite::ConfigError on a bad flag or a map that is not an arm map; ite::IoError when
+  ///         the map cannot be read
+  [[nodiscard]] std::optional<std::string> adaptation_session(
+      const run::AdaptationRequest& request) const override;
+
   [[nodiscard]] bool adaptation_variant() const { return adaptation_; }
 
   [[nodiscard]] const Damage& damage() const { return damage_; }

@@ -174,7 +174,14 @@ run::AdaptationSettings HexapodRobot::adaptation_settings() const {
   const auto reference = reference_gait();
   s.start.assign(reference.begin(), reference.end());
   s.default_noise = "paper";
+  s.subject = fmt::format("the hexapod ({}, slope {} deg)", damage_.to_string(), config_.slope_deg);
+  s.default_map = "hexapod_duty";
   return s;
+}
+
+std::optional<double> HexapodRobot::reference_performance() const {
+  HexapodEvaluator evaluator(model_, world_, evaluation_, factory_);
+  return evaluator.run(reference_gait()).fitness_m;
 }
 
 // ---- ite eval ----------------------------------------------------------------------------------

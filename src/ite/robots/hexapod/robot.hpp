@@ -55,8 +55,11 @@ class HexapodRobot final : public run::Robot {
   [[nodiscard]] adapt::Repertoire repertoire(const io::MapFile& map) const override;
 
   /// the paper's M-BOA and baselines; the policy gradient starts from the reference gait; the
-  /// 2015 observation noise ("paper", noise.hpp)
+  /// 2015 observation noise ("paper", noise.hpp); the shipped map hexapod_duty
   [[nodiscard]] run::AdaptationSettings adaptation_settings() const override;
+
+  /// the reference gait's performance on this robot's trial (`HexapodEvaluator::run`)
+  [[nodiscard]] std::optional<double> reference_performance() const override;
 
   /// `ite eval` on the hexapod: the request's controllers (its reference gait, `--params` or a
   /// params file) in the request's condition (damage, slope, variant, physics, step, servo

@@ -323,6 +323,7 @@ run::AdaptationSettings MjcfRobot::adaptation_settings() const {
   run::AdaptationSettings s;
   s.bo_params.genome_dim = model_->config().genome_dim();
   s.default_noise = "none";
+  s.subject = fmt::format("{} ({})", run_.robot, condition_);
   return s;
 }
 

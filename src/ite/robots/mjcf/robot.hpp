@@ -101,7 +101,8 @@ class MjcfRobot final : public run::Robot {
   [[nodiscard]] adapt::Repertoire repertoire(const io::MapFile& map) const override;
 
   /// M-BOA and the baselines with the paper's settings over this robot's genome; no start for
-  /// the policy gradient (the map's best entry) and no observation noise by default
+  /// the policy gradient (the map's best entry), no observation noise by default and no shipped
+  /// map
   [[nodiscard]] run::AdaptationSettings adaptation_settings() const override;
 
   /// `ite eval --robot mjcf:...`: the controllers of `--params` or `--params-file` on this robot
