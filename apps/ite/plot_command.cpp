@@ -244,17 +244,9 @@ std::vector<TraceRow> read_trace(const std::string& path) {
   return rows;
 }
 
-void run_plot_adapt(const PlotAdaptOptions& opt) {
-  const std::vector<TraceRow> trace = read_trace(opt.trace);
-  const std::string map_path =
-      !opt.map.empty() ? opt.map : (trace.front().target ? default_arm_map() : default_map_path());
-  const io::MapFile map = io::read_map(map_path);
-  const bool arm = map.info.robot == "arm";
-  if (arm != trace.front().target.has_value()) {
-    throw ConfigError(fmt::format("{}: a trace of the {} with a map of the {} ({})", opt.trace,
-                                  trace.front().target ? "arm" : "hexapod", map.info.robot,
-                                  map_path));
-  }
+/// @throws ite::ConfigError when a trial of the trace tested no entry of the map
+void check_trace_entries(const PlotAdaptOptions& opt, const std::vector<TraceRow>& trace,
+                         const io::MapFile& map, const std::string& map_path) {
   for (const TraceRow& r : trace) {
     if (r.entry < 0) {
       throw ConfigError(fmt::format(
@@ -270,7 +262,14 @@ void run_plot_adapt(const PlotAdaptOptions& opt) {
                                     opt.trace, r.trial, r.entry, r.cell, map_path));
     }
   }
-  // replay the observations through M-BOA: the posterior mean after each trial
+}
+
+/// Replays the trace's observations through M-BOA: the posterior mean over the map's entries
+/// before the first trial and after each.
+std::vector<std::vector<double>> replay_means(const PlotAdaptOptions& opt,
+                                              const std::vector<TraceRow>& trace,
+                                              const io::MapFile& map, const std::string& map_path,
+                                              bool arm) {
   // the hexapod's M-BOA: the map's fitness as prior; the arm's: -distance to its target
   const adapt::Repertoire repertoire =
       arm ? robots::arm::target_repertoire(
@@ -296,6 +295,23 @@ void run_plot_adapt(const PlotAdaptOptions& opt) {
     mboa.observe(r.observed);
     means.emplace_back(mboa.mean().data(), mboa.mean().data() + n);
   }
+  return means;
+}
+
+void run_plot_adapt(const PlotAdaptOptions& opt) {
+  const std::vector<TraceRow> trace = read_trace(opt.trace);
+  const std::string map_path =
+      !opt.map.empty() ? opt.map : (trace.front().target ? default_arm_map() : default_map_path());
+  const io::MapFile map = io::read_map(map_path);
+  const bool arm = map.info.robot == "arm";
+  if (arm != trace.front().target.has_value()) {
+    throw ConfigError(fmt::format("{}: a trace of the {} with a map of the {} ({})", opt.trace,
+                                  trace.front().target ? "arm" : "hexapod", map.info.robot,
+                                  map_path));
+  }
+  check_trace_entries(opt, trace, map, map_path);
+  const std::vector<std::vector<double>> means = replay_means(opt, trace, map, map_path, arm);
+  const std::size_t n = map.elites.size();
   const Layout layout = layout_of(map);
   std::string csv = "entry," + coords_header(layout.num_dims);
   for (std::size_t k = 0; k < means.size(); ++k) {
@@ -404,21 +420,8 @@ std::optional<toml::table> parse_run_toml(const fs::path& path) {
   }
 }
 
-/// Reads RUN/stats.csv (the columns by name) and what RUN/map.toml or RUN/config.toml say about
-/// the run; every failure names the file (and the column or line).
-CompareRun read_compare_run(const std::string& dir) {
-  if (!fs::is_directory(dir)) {
-    throw ConfigError(fmt::format("{}: not a directory (expected the run directory of `ite map`)",
-                                  dir));
-  }
-  const fs::path stats = fs::path(dir) / "stats.csv";
-  if (!fs::is_regular_file(stats)) {
-    throw ConfigError(fmt::format("{}: no stats.csv (expected the run directory of `ite map`)",
-                                  dir));
-  }
-  CompareRun run;
-  run.dir = dir;
-  run.name = fs::weakly_canonical(fs::absolute(dir)).filename().string();
+/// Reads the rows of RUN/stats.csv (the columns by name) into `run`.
+void read_stats(const fs::path& stats, CompareRun& run) {
   const io::CsvTable csv = io::CsvTable::read_file(
       stats, "the stats.csv of `ite map` (generation,evaluations,...,coverage,best,mean,qd_score,"
              "elapsed_s[,cpu_s])");
@@ -461,8 +464,11 @@ CompareRun read_compare_run(const std::string& dir) {
     run.no_cpu_reason = c_cpu ? "cpu_s empty in rows from before the column (a resumed run)"
                               : "no cpu_s column (a run from before it)";
   }
+}
 
-  // the header: emitter, robot and the archive's QD-score offset (map.toml, else config.toml)
+/// The header of a run: emitter, robot and the archive's QD-score offset (map.toml, else
+/// config.toml).
+void read_run_header(const std::string& dir, CompareRun& run) {
   const std::optional<toml::table> map = parse_run_toml(fs::path(dir) / "map.toml");
   const std::optional<toml::table> config = parse_run_toml(fs::path(dir) / "config.toml");
   if (map) {
@@ -487,6 +493,25 @@ CompareRun read_compare_run(const std::string& dir) {
       }
     }
   }
+}
+
+/// Reads RUN/stats.csv (the columns by name) and what RUN/map.toml or RUN/config.toml say about
+/// the run; every failure names the file (and the column or line).
+CompareRun read_compare_run(const std::string& dir) {
+  if (!fs::is_directory(dir)) {
+    throw ConfigError(fmt::format("{}: not a directory (expected the run directory of `ite map`)",
+                                  dir));
+  }
+  const fs::path stats = fs::path(dir) / "stats.csv";
+  if (!fs::is_regular_file(stats)) {
+    throw ConfigError(fmt::format("{}: no stats.csv (expected the run directory of `ite map`)",
+                                  dir));
+  }
+  CompareRun run;
+  run.dir = dir;
+  run.name = fs::weakly_canonical(fs::absolute(dir)).filename().string();
+  read_stats(stats, run);
+  read_run_header(dir, run);
   return run;
 }
 
@@ -511,17 +536,10 @@ bool is_inside(const fs::path& inner, const fs::path& outer) {
   return true;
 }
 
-void run_plot_compare(const PlotCompareOptions& opt) {
-  check_out_file(opt.out, "--out");
-  const fs::path out(opt.out);
-  // the figure as PNG and SVG (and the --out format, if another), the table beside it
-  std::vector<std::string> figures{fs::path(out).replace_extension(".png").string(),
-                                   fs::path(out).replace_extension(".svg").string()};
-  if (out.extension() == ".pdf") {
-    figures.push_back(out.string());
-  }
-  const std::string table = fs::path(out).replace_extension(".csv").string();
-
+/// The runs compared, each once, none holding one of the outputs.
+std::vector<CompareRun> read_compare_runs(const PlotCompareOptions& opt,
+                                          const std::vector<std::string>& figures,
+                                          const std::string& table) {
   std::vector<CompareRun> runs;
   for (const std::string& dir : opt.run_dirs) {
     for (const CompareRun& r : runs) {
@@ -542,7 +560,12 @@ void run_plot_compare(const PlotCompareOptions& opt) {
       }
     }
   }
-  // groups: the directory name without its seed suffix, or the emitter; --label overrides
+  return runs;
+}
+
+/// Each run's group: the directory name without its seed suffix, or the emitter; --label
+/// overrides. With --paper, every run must be the hexapod's.
+void assign_groups(const PlotCompareOptions& opt, std::vector<CompareRun>& runs) {
   if (opt.group != "name" && opt.group != "emitter") {
     throw ConfigError(fmt::format("--group {}: expected name or emitter", opt.group));
   }
@@ -577,9 +600,10 @@ void run_plot_compare(const PlotCompareOptions& opt) {
     }
   }
 
-  // the CPU-time row: runs with a complete cpu_s; if none has one, wall-clock time for all
-  const bool any_cpu = std::any_of(runs.begin(), runs.end(),
-                                   [](const CompareRun& r) { return !r.cpu_s.empty(); });
+}
+
+/// The notes under the figure (and on stdout); `any_cpu`: whether a run has CPU times.
+std::vector<std::string> compare_notes(const std::vector<CompareRun>& runs, bool any_cpu) {
   std::vector<std::string> notes;
   for (const CompareRun& r : runs) {
     if (r.cpu_s.empty()) {
@@ -595,6 +619,11 @@ void run_plot_compare(const PlotCompareOptions& opt) {
     notes.push_back("no run has cpu_s: the bottom row is against wall-clock time (elapsed_s)");
   }
 
+  return notes;
+}
+
+/// Every stats row of every run, for the figure script.
+std::string compare_data_csv(const std::vector<CompareRun>& runs, bool any_cpu) {
   // CSV text fields (a group or emitter may hold commas)
   const auto quoted = [](const std::string& text) { return io::csv_quoted(text); };
   std::string data = "group,run,evaluations,coverage_pct,fitness_sum,best,hours\n";
@@ -607,7 +636,12 @@ void run_plot_compare(const PlotCompareOptions& opt) {
     }
   }
 
-  // the table: each run's last stats row
+  return data;
+}
+
+/// Prints each run's last stats row and returns them as the table beside the figure.
+std::string print_compare_table(const std::vector<CompareRun>& runs) {
+  const auto quoted = [](const std::string& text) { return io::csv_quoted(text); };
   std::string csv = "run,run_dir,group,emitter,generation,evaluations,elites,coverage_pct,"
                     "fitness_sum,best,qd_score,qd_score_offset,cpu_h,wall_h\n";
   std::size_t width = 3;
@@ -628,10 +662,31 @@ void run_plot_compare(const PlotCompareOptions& opt) {
                r.evaluations[i], 100.0 * r.coverage[i], fitness_sum(r, i), r.best[i],
                cpu_h.empty() ? "-" : fmt::format("{:.3f}", r.cpu_s[i] / 3600.0), r.group);
   }
+  return csv;
+}
+
+void run_plot_compare(const PlotCompareOptions& opt) {
+  check_out_file(opt.out, "--out");
+  const fs::path out(opt.out);
+  // the figure as PNG and SVG (and the --out format, if another), the table beside it
+  std::vector<std::string> figures{fs::path(out).replace_extension(".png").string(),
+                                   fs::path(out).replace_extension(".svg").string()};
+  if (out.extension() == ".pdf") {
+    figures.push_back(out.string());
+  }
+  const std::string table = fs::path(out).replace_extension(".csv").string();
+
+  std::vector<CompareRun> runs = read_compare_runs(opt, figures, table);
+  assign_groups(opt, runs);
+  // the CPU-time row: runs with a complete cpu_s; if none has one, wall-clock time for all
+  const bool any_cpu = std::any_of(runs.begin(), runs.end(),
+                                   [](const CompareRun& r) { return !r.cpu_s.empty(); });
+  const std::vector<std::string> notes = compare_notes(runs, any_cpu);
+  const std::string data = compare_data_csv(runs, any_cpu);
+  const std::string csv = print_compare_table(runs);
   for (const std::string& n : notes) {
     fmt::print("note: {}\n", n);
   }
-
   const ScratchDir scratch;
   const fs::path data_path = scratch.path() / "runs.csv";
   write_file_atomically(data_path, data);
