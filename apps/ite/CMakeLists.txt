@@ -5,8 +5,8 @@ find_package(MPI REQUIRED COMPONENTS CXX)
 find_package(tomlplusplus REQUIRED)
 add_executable(ite main.cpp eval_command.cpp map_command.cpp distributed.cpp
                adapt_command.cpp python_figures.cpp plot_command.cpp hexapod_experiments.cpp
-               arm_commands.cpp arm_experiment.cpp physics_option.cpp mjcf_commands.cpp
-               map_run.cpp cli_checks.cpp)
+               arm_commands.cpp arm_experiment.cpp physics_option.cpp map_run.cpp
+               cli_checks.cpp)
 target_include_directories(ite PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(ite PRIVATE ITE_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
                           ITE_SOURCE_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python")

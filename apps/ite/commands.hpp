@@ -13,7 +13,6 @@
 #include "ite/adapt/repertoire.hpp"
 #include "ite/core/error.hpp"
 #include "ite/core/rng.hpp"
-#include "ite/robots/hexapod/evaluator.hpp"
 
 #include "apps/ite/distributed.hpp"
 
@@ -58,31 +57,6 @@ class InapplicableFlags {
 /// The 2015 simulated-adaptation experiments' measurement noise: the value multiplied by a
 /// N(0.95, 0.1^2) factor; values outside [0, 2.5] m become 0.
 [[nodiscard]] double paper_noise(double value, Rng& rng);
-
-/// A video of one hexapod trial (`ite render`, and the demo).
-struct RenderRequest {
-  std::vector<double> params;        ///< 36 values in [0, 1]
-  std::vector<std::string> damages;  ///< as for --damage
-  double slope_rad{0.0};
-  bool map_variant{false};  ///< the map-creation simulator (else the adaptation one)
-  double duration_s{5.0};
-  int width{640};
-  int height{480};
-  double fps{30.0};
-  std::string out;      ///< .mp4 or .gif
-  std::string caption;  ///< first line of the caption drawn on every frame
-  std::string physics{"ode"};  ///< the engine that simulates the trial (ode or mujoco)
-};
-
-struct RenderedTrial {
-  robots::hexapod::TrialResult result;  ///< the simulated trial (its whole length is shown)
-  int num_frames{0};
-};
-
-/// Simulates the trial recording every body's pose and writes the video.
-/// @throws ite::ConfigError for bad settings; ite::IoError / ite::SimError when rendering or
-///         encoding fails
-RenderedTrial render_trial(const RenderRequest& request);
 
 /// Adds `ite render`.
 void add_render_command(CLI::App& app);

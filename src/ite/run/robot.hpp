@@ -146,6 +146,34 @@ struct EvalReport {
   std::optional<long> physics_steps;
 };
 
+/// What `ite render` asks of a robot: a video of one trial of one controller, drawn frame by
+/// frame. Fields left at their "not given" value take the robot's defaults; the robot refuses
+/// (ite::ConfigError naming them) those that do not apply to it.
+struct RenderRequest {
+  bool reference{false};              ///< the robot's reference controller
+  std::string params;                 ///< one controller as text
+  std::filesystem::path map;          ///< or an entry of this map
+  long long entry{-1};                ///< the map entry (0-based)
+  std::vector<std::string> damages;   ///< in the robot's damage grammar
+  double slope_deg{0.0};
+  std::string variant;                ///< the trial; empty: not given
+  std::string physics;                ///< empty: not given
+  std::optional<double> duration_s;   ///< the trial's length (s); none: not given
+  int width{640};                     ///< pixels
+  int height{480};
+  double fps{30.0};                   ///< frames per second of the video
+  std::filesystem::path out;          ///< the video file, for the progress line
+  /// the progress lines (stderr); empty: quiet
+  std::function<void(const std::string& line)> log;
+};
+
+/// One frame of a rendered trial: RGB, 3 bytes a pixel, the top row first.
+struct Image {
+  int width{0};
+  int height{0};
+  std::vector<std::uint8_t> rgb;
+};
+
 /// One robot kind in one condition. Immutable once built and safe to share between threads:
 /// the shared model (MuJoCo's mjModel, the hexapod's RobotModel) is built once, and
 /// `make_evaluator()` gives each thread its own mutable simulation.
@@ -201,6 +229,18 @@ class Robot {
       const AdaptationRequest& request) const {
     (void)request;
     return std::nullopt;
+  }
+
+  /// `ite render`: simulates the request's trial and passes its frames, in order, to `frame`.
+  /// @returns the trial's outcome in words, for the last line ("1.23 m", "0.40 m (died: ...)")
+  /// @throws ite::ConfigError for a bad request, or (this default) a robot `ite render` cannot
+  ///         draw; ite::SimError when rendering fails; what `frame` throws
+  [[nodiscard]] virtual std::string render_trial(const RenderRequest& request,
+                                                 const std::function<void(Image frame)>& frame) const {
+    (void)request;
+    (void)frame;
+    throw ConfigError("--robot '" + name() +
+                      "': ite render draws the hexapod or an MJCF robot (mjcf:FILE.xml)");
   }
 
   /// The performance of the robot's reference controller in this condition (the hexapod's

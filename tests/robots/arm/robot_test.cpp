@@ -283,6 +283,11 @@ TEST(ArmRobotTest, OtherRobotsHaveNoAdaptationSessionOfTheirOwn) {
   EXPECT_FALSE(plain.reference_performance().has_value());
   EXPECT_THAT([&] { (void)plain.evaluate_controllers(run::EvalRequest{}); },
               ThrowsMessage<ConfigError>(HasSubstr("--robot plain: ite eval has no report")));
+  // the arm is not drawn: the seam's default says so
+  const auto arm = make_robot(arm_spec());
+  EXPECT_THAT([&] { (void)arm->render_trial(run::RenderRequest{}, [](run::Image) {}); },
+              ThrowsMessage<ConfigError>(HasSubstr(
+                  "--robot 'arm': ite render draws the hexapod or an MJCF robot")));
 }
 
 }  // namespace

@@ -314,6 +314,26 @@ TEST(HexapodRobotTest, EvaluateControllersRefusesBadRequests) {
                   HasSubstr("--variant 'walk': expected 'map' or 'adaptation'")));
 }
 
+TEST(HexapodRobotTest, RenderTrialRefusesBadRequestsBeforeDrawing) {
+  const std::unique_ptr<run::Robot> robot = robots::make_robot(run::RobotSpec{});
+  int frames = 0;
+  const auto count = [&](run::Image) { ++frames; };
+  run::RenderRequest request;
+  EXPECT_THAT([&] { (void)robot->render_trial(request, count); },
+              ThrowsMessage<ConfigError>(HasSubstr(
+                  "ite render: give exactly one of --reference, --params or --map")));
+  request.reference = true;
+  request.duration_s = 0.0;
+  EXPECT_THAT([&] { (void)robot->render_trial(request, count); },
+              ThrowsMessage<ConfigError>(HasSubstr("--duration 0: expected 0..60 s")));
+  request.duration_s.reset();
+  request.variant = "walk";
+  EXPECT_THAT([&] { (void)robot->render_trial(request, count); },
+              ThrowsMessage<ConfigError>(
+                  HasSubstr("--variant 'walk': expected 'map' or 'adaptation'")));
+  EXPECT_EQ(frames, 0);
+}
+
 TEST(HexapodRobotTest, AdaptationSettingsAreThePapers) {
   const HexapodRobot robot(run::RobotSpec{});
   const run::AdaptationSettings s = robot.adaptation_settings();

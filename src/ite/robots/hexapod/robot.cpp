@@ -23,6 +23,9 @@
 #include "ite/robots/hexapod/evaluator.hpp"
 #include "ite/robots/hexapod/model.hpp"
 #include "ite/robots/hexapod/params_io.hpp"
+#ifdef ITE_WITH_RENDER
+#include "ite/sim/render/scene_renderer.hpp"
+#endif
 
 namespace ite::robots::hexapod {
 
@@ -105,7 +108,8 @@ io::MapInfo map_info_of(const MapRunConfig& c) {
 }
 
 HexapodRobot::HexapodRobot(const run::RobotSpec& spec)
-    : config_(resolve_config(spec)),
+    : config_file_(spec.config),
+      config_(resolve_config(spec)),
       damage_(parse_damages(config_.damage)),
       physics_(sim::parse_physics(config_.physics, "--physics")),
       model_(build_model(HexapodParams{}, damage_)),
@@ -412,6 +416,145 @@ run::EvalReport HexapodRobot::evaluate_controllers(const run::EvalRequest& r) co
   }
   report.physics_steps = steps;
   return report;
+}
+
+// ---- ite render ------------------------------------------------------------------------------
+
+namespace {
+
+/// the controller of `ite render` and its words for the caption
+struct RenderedController {
+  std::vector<double> genome;
+  std::string what;
+};
+
+RenderedController render_controller(const run::RenderRequest& r) {
+  const int num_sources = (r.reference ? 1 : 0) + (r.params.empty() ? 0 : 1) +
+                          (r.map.empty() ? 0 : 1);
+  if (num_sources != 1) {
+    throw ConfigError("ite render: give exactly one of --reference, --params or --map (with "
+                      "--entry)");
+  }
+  const std::string variant = r.variant.empty() ? "adaptation" : r.variant;
+  if (variant != "map" && variant != "adaptation") {
+    throw ConfigError(fmt::format("--variant '{}': expected 'map' or 'adaptation'", variant));
+  }
+  const double duration_s = r.duration_s.value_or(5.0);
+  if (!(duration_s > 0.0 && duration_s <= 60.0)) {
+    throw ConfigError(fmt::format("--duration {}: expected 0..60 s", duration_s));
+  }
+  RenderedController c;
+  if (r.reference) {
+    const auto ref = reference_gait();
+    c.genome.assign(ref.begin(), ref.end());
+    c.what = "the reference tripod gait";
+    return c;
+  }
+  if (!r.params.empty()) {
+    const auto p = parse_params(r.params, "--params");
+    c.genome.assign(p.begin(), p.end());
+    c.what = "--params";
+    return c;
+  }
+  const io::MapFile map = io::read_map(r.map);
+  if (map.info.robot != "hexapod" || map.genome_dim != kNumParams) {
+    throw ConfigError(fmt::format("--map {}: a {} map with {} parameters; ite render draws the "
+                                  "hexapod (36 parameters)",
+                                  r.map.string(), map.info.robot, map.genome_dim));
+  }
+  if (r.entry < 0 || static_cast<std::size_t>(r.entry) >= map.elites.size()) {
+    throw ConfigError(fmt::format("--entry {}: expected an entry index of {} in 0..{}", r.entry,
+                                  r.map.string(), map.elites.size() - 1));
+  }
+  const qd::Elite& e = map.elites[static_cast<std::size_t>(r.entry)];
+  c.genome = e.genome;
+  c.what = fmt::format("map entry {} (cell {}, {:.2f} m in the map)", r.entry, e.cell_index,
+                       e.fitness);
+  return c;
+}
+
+#ifdef ITE_WITH_RENDER
+/// draws the recorded trial: the sample nearest to each frame's time, the camera following
+/// the robot on the ground's plane (without its bobbing)
+void draw_trial(const sim::RobotModel& model, const sim::WorldConfig& world, const EvalConfig& config,
+                const Telemetry& telemetry, const run::RenderRequest& r, const std::string& caption,
+                const std::function<void(run::Image)>& frame) {
+  sim::render::RenderConfig rc;
+  rc.width = r.width;
+  rc.height = r.height;
+  sim::render::SceneRenderer renderer(model, world, rc);
+  const Eigen::Vector3d start = telemetry.base_position_m.front();
+  const double dt = config.dt_s;
+  const auto num_frames =
+      static_cast<int>(std::floor(telemetry.time_s.back() * r.fps + 1e-9)) + 1;
+  std::vector<sim::render::BodyPose> poses(model.bodies.size());
+  for (int f = 0; f < num_frames; ++f) {
+    // samples are taken after each step: sample k is at (k + 1) dt
+    const double t = f / r.fps;
+    const long nearest = std::lround(t / dt) - 1;
+    const auto k = static_cast<std::size_t>(
+        std::clamp(nearest, 0L, static_cast<long>(telemetry.time_s.size()) - 1));
+    for (std::size_t b = 0; b < poses.size(); ++b) {
+      poses[b].position_m = telemetry.body_position_m[k][b];
+      poses[b].orientation = telemetry.body_orientation[k][b];
+    }
+    const Eigen::Vector3d base = telemetry.base_position_m[k];
+    const Eigen::Vector3d look_at(base.x(), base.y(), start.z());
+    sim::render::Image image = renderer.render(
+        poses, look_at,
+        fmt::format("{}\nt = {:.2f} s   forward {:+.2f} m", caption, telemetry.time_s[k],
+                    base.y() - start.y()));
+    frame(run::Image{.width = image.width, .height = image.height, .rgb = std::move(image.rgb)});
+  }
+}
+#endif
+
+}  // namespace
+
+std::string HexapodRobot::render_trial(const run::RenderRequest& r,
+                                       const std::function<void(run::Image)>& frame) const {
+  if (!config_file_.empty()) {
+    throw ConfigError("--robot-config is for --robot mjcf:FILE.xml");
+  }
+  const RenderedController c = render_controller(r);
+  if (!std::isfinite(r.slope_deg) || r.slope_deg < -20.0 || r.slope_deg > 20.0) {
+    throw ConfigError(fmt::format("--slope {}: expected degrees in [-20, 20]", r.slope_deg));
+  }
+  const Damage damage = parse_damages(r.damages);
+  const std::string physics_name = r.physics.empty() ? "ode" : r.physics;
+  const std::string caption =
+      fmt::format("ite: {} ({}, slope {} deg, {})", c.what, damage.to_string(), r.slope_deg,
+                  physics_name == "mujoco" ? "MuJoCo" : "ODE");
+  if (r.log) {
+    r.log(fmt::format("ite render: {} on the hexapod ({}), {} x {} at {} fps -> {}\n", c.what,
+                      damage.to_string(), r.width, r.height, r.fps, r.out.string()));
+  }
+  const sim::RobotModel model = build_model(HexapodParams{}, damage);
+  sim::WorldConfig world;
+  world.slope_rad = r.slope_deg * std::numbers::pi / 180.0;
+  EvalConfig config;
+  config.variant = r.variant == "map" ? EvalConfig::Variant::kMapCreation
+                                      : EvalConfig::Variant::kAdaptation;
+  config.duration_s = r.duration_s.value_or(5.0);
+  config.stop_at_death = false;  // show the whole trial
+  const sim::Physics physics = sim::parse_physics(physics_name, "--physics");
+  config = config.for_physics(physics);
+  config.validate();
+  HexapodEvaluator robot(model, world, config, sim::plant_factory(physics));
+  Telemetry telemetry;
+  telemetry.record_body_poses = true;
+  const TrialResult result = robot.run(c.genome, &telemetry);
+  if (telemetry.time_s.empty()) {
+    throw SimError(fmt::format("the trial produced no samples to render ({})", result.reason));
+  }
+#ifdef ITE_WITH_RENDER
+  draw_trial(model, world, config, telemetry, r, caption, frame);
+#else
+  (void)frame;
+  throw ConfigError("ite render: this ite was built without rendering (ITE_WITH_RENDER)");
+#endif
+  return fmt::format("{:.2f} m{}", result.fitness_m,
+                     result.reason.empty() ? "" : " (" + result.reason + ")");
 }
 
 }  // namespace ite::robots::hexapod

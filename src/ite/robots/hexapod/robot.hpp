@@ -61,6 +61,14 @@ class HexapodRobot final : public run::Robot {
   /// the reference gait's performance on this robot's trial (`HexapodEvaluator::run`)
   [[nodiscard]] std::optional<double> reference_performance() const override;
 
+  /// `ite render` on the hexapod: the reference gait, `--params` or a map entry, in the
+  /// request's condition (damage, slope, physics, variant: default adaptation, duration:
+  /// default 5 s), the whole trial (no stop at death), drawn by sim::render::SceneRenderer.
+  /// A robot built with a config file refuses to render ("--robot-config is for --robot
+  /// mjcf:FILE.xml").
+  [[nodiscard]] std::string render_trial(const run::RenderRequest& request,
+                                         const std::function<void(run::Image)>& frame) const override;
+
   /// `ite eval` on the hexapod: the request's controllers (its reference gait, `--params` or a
   /// params file) in the request's condition (damage, slope, variant, physics, step, servo
   /// rows; this robot's config is not used), evaluated on `threads` threads; `telemetry`
@@ -78,6 +86,7 @@ class HexapodRobot final : public run::Robot {
   [[nodiscard]] const sim::PlantFactory& factory() const { return factory_; }
 
  private:
+  std::filesystem::path config_file_;  ///< the spec's config file, if any
   MapRunConfig config_;
   Damage damage_;
   sim::Physics physics_{sim::Physics::kOde};

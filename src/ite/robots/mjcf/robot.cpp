@@ -18,6 +18,9 @@
 #include "ite/qd/sampled_emitter.hpp"
 #include "ite/robots/mjcf/evaluator.hpp"
 #include "ite/sim/physics.hpp"
+#ifdef ITE_WITH_RENDER
+#include "ite/sim/render/scene_renderer.hpp"
+#endif
 
 namespace ite::robots::mjcf {
 
@@ -426,6 +429,139 @@ run::EvalReport MjcfRobot::evaluate_controllers(const run::EvalRequest& r) const
   }
   report.evaluations = results.size();
   return report;
+}
+
+// ---- ite render ------------------------------------------------------------------------------
+
+namespace {
+
+/// the damaged robot's config for `ite render`: damages, slope, trial length
+MjcfRobotConfig render_config(const run::RobotSpec& spec, const run::RenderRequest& r) {
+  MjcfRobotConfig config = load_robot_config_of(spec.name, spec.config);
+  apply_damages(config, r.damages);
+  if (!std::isfinite(r.slope_deg) || r.slope_deg < -20.0 || r.slope_deg > 20.0) {
+    throw ConfigError(fmt::format("--slope {}: expected degrees in [-20, 20]", r.slope_deg));
+  }
+  config.slope_rad = r.slope_deg * std::numbers::pi / 180.0;
+  if (r.duration_s) {
+    if (!(*r.duration_s > 0.0 && *r.duration_s <= 60.0)) {
+      throw ConfigError(fmt::format("--duration {}: expected 0..60 s", *r.duration_s));
+    }
+    config.duration_s = *r.duration_s;
+  }
+  if (!(std::isfinite(r.fps) && r.fps >= 1.0 && r.fps <= 240.0)) {
+    throw ConfigError(fmt::format("--fps {}: expected 1..240 frames per second", r.fps));
+  }
+  return config;
+}
+
+/// the controller: --params, or a map entry; `what` says which for the caption
+std::vector<double> render_genome(const run::RenderRequest& r, const MjcfModel& robot,
+                                  std::string& what) {
+  const auto dim = static_cast<std::size_t>(robot.config().genome_dim());
+  if (r.params.empty() == r.map.empty()) {
+    throw ConfigError("ite render --robot mjcf:...: give exactly one of --params or --map (with "
+                      "--entry)");
+  }
+  if (!r.params.empty()) {
+    what = "--params";
+    return parse_genome_text(r.params, "--params", genome_text(dim));
+  }
+  const io::MapFile map = io::read_map(r.map);
+  if (map.genome_dim != dim) {
+    throw ConfigError(fmt::format("--map {}: {} parameters per controller, the robot's config "
+                                  "has {} (3 per signal group)",
+                                  r.map.string(), map.genome_dim, dim));
+  }
+  if (r.entry < 0 || static_cast<std::size_t>(r.entry) >= map.elites.size()) {
+    throw ConfigError(fmt::format("--entry {}: expected an entry index of {} in 0..{}", r.entry,
+                                  r.map.string(), map.elites.size() - 1));
+  }
+  const qd::Elite& e = map.elites[static_cast<std::size_t>(r.entry)];
+  what = fmt::format("map entry {} (cell {}, {:.2f} m in the map)", r.entry, e.cell_index,
+                     e.fitness);
+  return e.genome;
+}
+
+#ifdef ITE_WITH_RENDER
+/// draws the trial's samples (at 0, dt, 2 dt, ...), the camera following the base body on its
+/// floor (without its bobbing)
+void draw_trial(const MjcfModel& robot, const std::vector<double>& qpos, const std::string& caption,
+                const run::RenderRequest& r, const std::function<void(run::Image)>& frame) {
+  sim::render::RenderConfig rc;
+  rc.width = r.width;
+  rc.height = r.height;
+  rc.validate();
+  const auto nq = static_cast<std::size_t>(robot.num_qpos());
+  const std::size_t num_samples = qpos.size() / nq;
+  sim::render::ModelRenderer renderer(robot.model().get(), rc);
+  const auto sample = [&](std::size_t k) {
+    return std::span<const double>(qpos.data() + k * nq, nq);
+  };
+  const MjcfRobotConfig& config = robot.config();
+  const Eigen::Vector3d start = renderer.body_position(sample(0), robot.base_body());
+  const Eigen::Vector3d forward(config.forward_axis[0], config.forward_axis[1],
+                                config.forward_axis[2]);
+  const double dt = config.control_dt_s;
+  const auto num_frames = static_cast<int>(
+      std::floor(static_cast<double>(num_samples - 1) * dt * r.fps + 1e-9)) + 1;
+  for (int f = 0; f < num_frames; ++f) {
+    const double t = f / r.fps;
+    const auto k = std::min(static_cast<std::size_t>(std::lround(t / dt)), num_samples - 1);
+    const Eigen::Vector3d base = renderer.body_position(sample(k), robot.base_body());
+    const Eigen::Vector3d look_at(base.x(), base.y(), start.z());
+    sim::render::Image image = renderer.render(
+        sample(k), look_at,
+        fmt::format("{}\nt = {:.2f} s   forward {:+.2f} m", caption,
+                    static_cast<double>(k) * dt, (base - start).dot(forward)));
+    frame(run::Image{.width = image.width, .height = image.height, .rgb = std::move(image.rgb)});
+  }
+}
+#endif
+
+}  // namespace
+
+std::string MjcfRobot::render_trial(const run::RenderRequest& r,
+                                    const std::function<void(run::Image)>& frame) const {
+  Refused refused;
+  refused.check(r.reference, "--reference");
+  refused.check(!r.variant.empty(), "--variant");
+  refused.check(!r.physics.empty() && r.physics != "mujoco", "--physics");
+  refused.throw_if_any("ite render --robot " + spec_.name,
+                       "an MJCF robot (MuJoCo runs its own trial: the robot config's)");
+  MjcfRobotConfig config = render_config(spec_, r);
+  const std::string condition = condition_of(config);
+  const MjcfModel robot(std::move(config));
+  std::string what;
+  const std::vector<double> genome = render_genome(r, robot, what);
+#ifdef ITE_WITH_RENDER
+  {
+    sim::render::RenderConfig rc;
+    rc.width = r.width;
+    rc.height = r.height;
+    rc.validate();
+  }
+#endif
+  if (r.log) {
+    r.log(fmt::format("ite render: {} on {} ({}), {} x {} at {} fps -> {}\n", what, spec_.name,
+                      condition, r.width, r.height, r.fps, r.out.string()));
+  }
+  MjcfEvaluator evaluator(robot);
+  std::vector<double> qpos;
+  const MjcfTrial trial = evaluator.run(genome, &qpos);
+  if (qpos.size() / static_cast<std::size_t>(robot.num_qpos()) == 0) {
+    throw SimError(fmt::format("the trial produced no samples to render ({})", trial.reason));
+  }
+#ifdef ITE_WITH_RENDER
+  draw_trial(robot, qpos,
+             fmt::format("ite: {} ({}, {}, MuJoCo)", what, spec_.name.substr(5), condition), r,
+             frame);
+#else
+  (void)frame;
+  throw ConfigError("ite render: this ite was built without rendering (ITE_WITH_RENDER)");
+#endif
+  return fmt::format("{:.3f} m{}", trial.fitness_m,
+                     trial.valid ? "" : " (invalid: " + trial.reason + ")");
 }
 
 }  // namespace ite::robots::mjcf

@@ -110,6 +110,12 @@ class MjcfRobot final : public run::Robot {
   /// JSON object) each, after a header line. The hexapod's fields are refused.
   [[nodiscard]] run::EvalReport evaluate_controllers(const run::EvalRequest& request) const override;
 
+  /// `ite render --robot mjcf:...`: `--params` or a map entry on this robot with the request's
+  /// damages, slope and duration (default: the robot config's), as MuJoCo simulates it (its own
+  /// geoms and floor, sim::render::ModelRenderer), the camera following the base body.
+  [[nodiscard]] std::string render_trial(const run::RenderRequest& request,
+                                         const std::function<void(run::Image)>& frame) const override;
+
   /// the compiled robot (its config with the damage applied)
   [[nodiscard]] const MjcfModel& model() const { return *model_; }
   /// the map run config (for a robot not built from one: what a new run would write)
