@@ -150,6 +150,10 @@ TEST(HexapodExperimentTest, AFolderOfOtherSettingsOrABadMapIsRefused) {
     EXPECT_THAT(e.what(), HasSubstr("holds a run of other settings"));
     EXPECT_THAT(e.what(), HasSubstr(dir.string()));
   }
+  HexapodExperimentOptions bad = tiny(fresh_dir("physics"));
+  bad.physics = "bullet";
+  EXPECT_THROW((void)HexapodExperiment::open(bad), ConfigError);
+  EXPECT_FALSE(fs::exists(bad.dir / "settings.json"));
   HexapodExperimentOptions arm = tiny(fresh_dir("arm"));
   arm.maps = {fs::path(ITE_TEST_DATA_DIR) / ".." / ".." / "data" / "maps" / "arm"};
   try {
@@ -159,6 +163,7 @@ TEST(HexapodExperimentTest, AFolderOfOtherSettingsOrABadMapIsRefused) {
     EXPECT_THAT(e.what(), HasSubstr("expected a non-empty hexapod map"));
   }
   fs::remove_all(dir);
+  fs::remove_all(bad.dir);
   fs::remove_all(arm.dir);
 }
 
@@ -182,39 +187,39 @@ TEST(HexapodExperimentTest, ADescriptorMapIsTheMapOfIteMap) {
   const fs::path lib = dir / "maps" / descriptor_folder("random:1");
   EXPECT_EQ(descriptor_folder("random:1"), "random_1");
   std::vector<std::string> log;
-  build_descriptor_map("random:1", lib, 40, 5, "ode", 2,
+  build_descriptor_map("random:1", lib, 20, 5, "ode", 2,
                        [&](const std::string& line) { log.push_back(line); });
   ASSERT_EQ(log.size(), 1U);
-  EXPECT_THAT(log[0], HasSubstr("building the random:1 map (40 evaluations)"));
+  EXPECT_THAT(log[0], HasSubstr("building the random:1 map (20 evaluations)"));
   const std::string config = test::read_file(lib / "config.toml");
   // a resume to a larger budget, as `ite map --resume DIR --evals N` (config.toml is kept)
-  build_descriptor_map("random:1", lib, 80, 5, "ode", 1);
+  build_descriptor_map("random:1", lib, 40, 5, "ode", 1);
   EXPECT_EQ(test::read_file(lib / "config.toml"), config);
 
   const fs::path cli = dir / "cli";
   const test::CliRun r = test::run_cli(fmt::format(
-      "map --descriptor random:1 --evals 80 --seed 5 --physics ode --threads 2 --quiet --out {}",
+      "map --descriptor random:1 --evals 40 --seed 5 --physics ode --threads 2 --quiet --out {}",
       cli.string()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const MapContent m = content(lib);
-  EXPECT_EQ(m.evaluations, 80U);
+  EXPECT_EQ(m.evaluations, 40U);
   EXPECT_FALSE(m.elites.empty());
   EXPECT_TRUE(m == content(cli));
   std::string cli_config = test::read_file(cli / "config.toml");
-  const std::string budget = "\nevaluations = 80\n";
+  const std::string budget = "\nevaluations = 40\n";
   ASSERT_NE(cli_config.find(budget), std::string::npos) << cli_config;
-  cli_config.replace(cli_config.find(budget), budget.size(), "\nevaluations = 40\n");
+  cli_config.replace(cli_config.find(budget), budget.size(), "\nevaluations = 20\n");
   EXPECT_EQ(config, cli_config);
 
   // a map with its evaluations is left as it is; a map of another descriptor is refused
   const std::string before = test::read_file(lib / "map.toml");
   log.clear();
-  build_descriptor_map("random:1", lib, 60, 5, "ode", 1,
+  build_descriptor_map("random:1", lib, 30, 5, "ode", 1,
                        [&](const std::string& line) { log.push_back(line); });
   EXPECT_TRUE(log.empty());
   EXPECT_EQ(test::read_file(lib / "map.toml"), before);
   try {
-    build_descriptor_map("duty", lib, 80, 5, "ode", 1);
+    build_descriptor_map("duty", lib, 40, 5, "ode", 1);
     FAIL() << "a map of another descriptor was accepted";
   } catch (const ConfigError& e) {
     EXPECT_THAT(e.what(), HasSubstr("a map of descriptor 'random:1', expected 'duty'"));

@@ -18,6 +18,7 @@
 #include "ite/robots/registry.hpp"
 #include "ite/run/adaptation.hpp"
 #include "ite/run/map_run.hpp"
+#include "ite/sim/physics.hpp"
 
 namespace ite::experiments {
 
@@ -249,6 +250,7 @@ HexapodExperiment HexapodExperiment::open(const HexapodExperimentOptions& opt,
   x.options = opt;
   x.share = share;
   x.plan = make_plan(opt.name, opt.scale);
+  (void)sim::parse_physics(opt.physics, "--physics");  // before anything is written
   Plan& plan = x.plan;
   if (opt.replicates > 0) {
     plan.replicates = opt.replicates;

@@ -85,8 +85,9 @@ class HexapodExperiment {
   /// checks settings.json and finds the cells already done (raw.csv and the rank files an
   /// interrupted MPI run left).
   /// @param log reality-gap warnings and the maps being built
-  /// @throws ite::ConfigError for a bad plan or filter, "--map PATH: expected a non-empty
-  ///         hexapod map", "DIR holds a run of other settings (...)"; ite::IoError on files
+  /// @throws ite::ConfigError for a bad plan, filter or physics (before anything is written),
+  ///         "--map PATH: expected a non-empty hexapod map", "DIR holds a run of other
+  ///         settings (...)"; ite::IoError on files
   [[nodiscard]] static HexapodExperiment open(const HexapodExperimentOptions& options,
                                               const RankShare& share = {},
                                               const LogFn& log = {});
