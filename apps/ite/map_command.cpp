@@ -231,7 +231,8 @@ void add_map_command(CLI::App& app, Distributed& dist) {
     // a resumed run is the robot's its directory says
     const std::string robot =
         !opt->robot.empty() || opt->resume.empty() ? opt->robot : run_dir_robot(opt->resume);
-    run_robot_map(*opt, robot.empty() ? "hexapod" : robot, dist);
+    // no --robot: the default robot (RobotSpec's)
+    run_robot_map(*opt, robot.empty() ? run::RobotSpec{}.name : robot, dist);
   });
 }
 

@@ -102,7 +102,8 @@ std::string run_dir_robot(const std::filesystem::path& dir) {
   }
   try {
     const toml::table root = toml::parse_file(path.string());
-    return root["map"]["robot"].value_or(std::string("hexapod"));
+    // a run from before the key: the default robot (RobotSpec's)
+    return root["map"]["robot"].value_or(run::RobotSpec{}.name);
   } catch (const toml::parse_error&) {
     return {};  // the robot's own loader reports where the file is broken
   }

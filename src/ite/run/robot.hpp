@@ -235,8 +235,8 @@ class Robot {
   /// @returns the trial's outcome in words, for the last line ("1.23 m", "0.40 m (died: ...)")
   /// @throws ite::ConfigError for a bad request, or (this default) a robot `ite render` cannot
   ///         draw; ite::SimError when rendering fails; what `frame` throws
-  [[nodiscard]] virtual std::string render_trial(const RenderRequest& request,
-                                                 const std::function<void(Image frame)>& frame) const {
+  [[nodiscard]] virtual std::string render_trial(
+      const RenderRequest& request, const std::function<void(Image frame)>& frame) const {
     (void)request;
     (void)frame;
     throw ConfigError("--robot '" + name() +

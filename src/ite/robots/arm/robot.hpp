@@ -66,7 +66,8 @@ class ArmRobot final : public run::Robot {
   /// `ite eval --robot arm`: the controllers of `--params` and `--params-file` (both may be
   /// given) on the arm with the request's damages; one line (or JSON object) each: end
   /// effector, joint angles and performance. The hexapod's fields are refused.
-  [[nodiscard]] run::EvalReport evaluate_controllers(const run::EvalRequest& request) const override;
+  [[nodiscard]] run::EvalReport evaluate_controllers(
+      const run::EvalRequest& request) const override;
 
   /// `ite adapt --robot arm`: M-BOA on the map (method "ite") or plain BO ("bo", also
   /// "bo-params") reaching the request's target (default kDefaultTarget) with the damaged arm,

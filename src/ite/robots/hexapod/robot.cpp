@@ -385,8 +385,9 @@ run::EvalReport HexapodRobot::evaluate_controllers(const run::EvalRequest& r) co
   run::EvalReport report;
   report.threads = std::min<int>(resolve_num_threads(r.threads), static_cast<int>(params.size()));
   if (!r.telemetry.empty() && params.size() != 1) {
-    throw ConfigError(fmt::format("--telemetry {}: records one trial, but {} controllers were given",
-                                  r.telemetry.string(), params.size()));
+    throw ConfigError(
+        fmt::format("--telemetry {}: records one trial, but {} controllers were given",
+                    r.telemetry.string(), params.size()));
   }
   std::vector<TrialResult> results;
   if (!r.telemetry.empty()) {
@@ -476,9 +477,9 @@ RenderedController render_controller(const run::RenderRequest& r) {
 #ifdef ITE_WITH_RENDER
 /// draws the recorded trial: the sample nearest to each frame's time, the camera following
 /// the robot on the ground's plane (without its bobbing)
-void draw_trial(const sim::RobotModel& model, const sim::WorldConfig& world, const EvalConfig& config,
-                const Telemetry& telemetry, const run::RenderRequest& r, const std::string& caption,
-                const std::function<void(run::Image)>& frame) {
+void draw_trial(const sim::RobotModel& model, const sim::WorldConfig& world,
+                const EvalConfig& config, const Telemetry& telemetry, const run::RenderRequest& r,
+                const std::string& caption, const std::function<void(run::Image)>& frame) {
   sim::render::RenderConfig rc;
   rc.width = r.width;
   rc.height = r.height;

@@ -66,14 +66,16 @@ class HexapodRobot final : public run::Robot {
   /// default 5 s), the whole trial (no stop at death), drawn by sim::render::SceneRenderer.
   /// A robot built with a config file refuses to render ("--robot-config is for --robot
   /// mjcf:FILE.xml").
-  [[nodiscard]] std::string render_trial(const run::RenderRequest& request,
-                                         const std::function<void(run::Image)>& frame) const override;
+  [[nodiscard]] std::string render_trial(
+      const run::RenderRequest& request,
+      const std::function<void(run::Image)>& frame) const override;
 
   /// `ite eval` on the hexapod: the request's controllers (its reference gait, `--params` or a
   /// params file) in the request's condition (damage, slope, variant, physics, step, servo
   /// rows; this robot's config is not used), evaluated on `threads` threads; `telemetry`
   /// records one trial. The report: one JSON object per controller, or the header and table.
-  [[nodiscard]] run::EvalReport evaluate_controllers(const run::EvalRequest& request) const override;
+  [[nodiscard]] run::EvalReport evaluate_controllers(
+      const run::EvalRequest& request) const override;
 
   /// the resolved map configuration
   [[nodiscard]] const MapRunConfig& config() const { return config_; }

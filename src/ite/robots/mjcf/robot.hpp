@@ -108,13 +108,15 @@ class MjcfRobot final : public run::Robot {
   /// `ite eval --robot mjcf:...`: the controllers of `--params` or `--params-file` on this robot
   /// with the request's damages and slope (when given), on `threads` threads; one line (or
   /// JSON object) each, after a header line. The hexapod's fields are refused.
-  [[nodiscard]] run::EvalReport evaluate_controllers(const run::EvalRequest& request) const override;
+  [[nodiscard]] run::EvalReport evaluate_controllers(
+      const run::EvalRequest& request) const override;
 
   /// `ite render --robot mjcf:...`: `--params` or a map entry on this robot with the request's
   /// damages, slope and duration (default: the robot config's), as MuJoCo simulates it (its own
   /// geoms and floor, sim::render::ModelRenderer), the camera following the base body.
-  [[nodiscard]] std::string render_trial(const run::RenderRequest& request,
-                                         const std::function<void(run::Image)>& frame) const override;
+  [[nodiscard]] std::string render_trial(
+      const run::RenderRequest& request,
+      const std::function<void(run::Image)>& frame) const override;
 
   /// the compiled robot (its config with the damage applied)
   [[nodiscard]] const MjcfModel& model() const { return *model_; }
