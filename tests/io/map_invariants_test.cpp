@@ -217,5 +217,21 @@ TEST(MapInvariantsTest, AClaimOfManyElitesInATinyPayloadIsRefusedBeforeInflating
               ThrowsMessage<IoError>(HasSubstr("zlib compresses at most 1032:1")));
 }
 
+TEST(MapInvariantsTest, GridSizesOutsideIntsRangeAreRefusedNamingTheField) {
+  const auto dir = written("cells", small_map());
+  const std::string header = slurp(dir / "map.toml");
+  ASSERT_TRUE(std::regex_search(header, std::regex("cells_per_dim = \\[ 5, 5 \\]")));
+  // found by fuzz_map_reader: a size beyond int's range was converted (undefined behaviour)
+  for (const std::string sizes : {"[ 1.0e15, 5 ]", "[ 2.5, 5 ]", "[ 0, 5 ]", "[ -3, 5 ]"}) {
+    spit(dir / "map.toml",
+         std::regex_replace(header, std::regex("cells_per_dim = \\[ 5, 5 \\]"),
+                            "cells_per_dim = " + sizes));
+    EXPECT_THAT([&] { (void)read_map(dir); },
+                ThrowsMessage<IoError>(AllOf(HasSubstr("map.toml"), HasSubstr("cells.cells_per_dim"),
+                                             HasSubstr("expected integers in [1, 1048576]"))))
+        << sizes;
+  }
+}
+
 }  // namespace
 }  // namespace ite::io

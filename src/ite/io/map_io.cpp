@@ -380,6 +380,11 @@ MapFile read_map(const std::filesystem::path& path) {
     if (kind == "grid") {
       qd::GridConfig g;
       for (double n : h.reals("cells.cells_per_dim")) {
+        // checked before the conversion: a value beyond int's range is undefined behaviour
+        if (!(n >= 1.0 && n <= 1048576.0) || n != std::floor(n)) {
+          throw IoError(fmt::format(
+              "{}: 'cells.cells_per_dim' holds {}, expected integers in [1, 1048576]", where, n));
+        }
         g.cells_per_dim.push_back(static_cast<int>(n));
       }
       g.lower = lower;
