@@ -421,7 +421,7 @@ void run_adapt(const AdaptOptions& options) {
   }
   const io::MapFile map = io::read_map(map_path);
   kind->check_map(map, "--map " + map_path);
-  SimulatedRobot robot{.robot = damaged_robot(opt, map)};
+  SimulatedRobot robot{.robot = damaged_robot(opt, map), .settings = {}, .reference = {}};
   robot.robot->check_map(map, "--map " + map_path);
   const adapt::Repertoire repertoire = map_repertoire(*robot.robot, map, map_path);
   if (external) {

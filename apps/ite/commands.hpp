@@ -12,6 +12,7 @@
 #include "ite/adapt/adapter.hpp"
 #include "ite/adapt/repertoire.hpp"
 #include "ite/core/error.hpp"
+#include "ite/core/inapplicable_flags.hpp"
 #include "ite/core/rng.hpp"
 
 #include "apps/ite/distributed.hpp"
@@ -22,29 +23,6 @@ namespace ite::app {
 /// @returns the slope in rad
 /// @throws ite::ConfigError naming the value when it is not in [-20, 20] degrees
 [[nodiscard]] double slope_flag_rad(double slope_deg);
-
-/// Flags given where they do not apply, collected for one error that names them all.
-class InapplicableFlags {
- public:
-  void check(bool given, const char* flag) {
-    if (given) {
-      flags_ += fmt::format("{}{}", flags_.empty() ? "" : ", ", flag);
-      ++count_;
-    }
-  }
-
-  /// @throws ite::ConfigError "PREFIX: --a, --b do not apply to WHAT" when any was given
-  void throw_if_any(const std::string& prefix, const std::string& what) const {
-    if (count_ > 0) {
-      throw ConfigError(fmt::format("{}: {} {} not apply to {}", prefix, flags_,
-                                    count_ == 1 ? "does" : "do", what));
-    }
-  }
-
- private:
-  std::string flags_;
-  int count_{0};
-};
 
 /// A shipped map: $ITE_DATA_DIR/maps/NAME when ITE_DATA_DIR is set, else the source tree's
 /// data/maps/NAME; "" for an empty name (no shipped map).

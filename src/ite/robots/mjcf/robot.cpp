@@ -10,6 +10,7 @@
 #include <toml++/toml.h>
 
 #include "ite/core/error.hpp"
+#include "ite/core/inapplicable_flags.hpp"
 #include "ite/core/genome_text.hpp"
 #include "ite/core/parallel.hpp"
 #include "ite/core/version.hpp"
@@ -332,29 +333,6 @@ run::AdaptationSettings MjcfRobot::adaptation_settings() const {
 
 namespace {
 
-/// Flags given where they do not apply, collected for one error that names them all.
-class Refused {
- public:
-  void check(bool given, const char* flag) {
-    if (given) {
-      flags_ += fmt::format("{}{}", flags_.empty() ? "" : ", ", flag);
-      ++count_;
-    }
-  }
-
-  /// @throws ite::ConfigError "PREFIX: --a, --b do not apply to WHAT" when any was given
-  void throw_if_any(const std::string& prefix, const std::string& what) const {
-    if (count_ > 0) {
-      throw ConfigError(fmt::format("{}: {} {} not apply to {}", prefix, flags_,
-                                    count_ == 1 ? "does" : "do", what));
-    }
-  }
-
- private:
-  std::string flags_;
-  int count_{0};
-};
-
 /// an MJCF robot's genome text (--params, --params-file): the reader of every robot
 GenomeText genome_text(std::size_t dim) {
   return GenomeText{.genome_dim = dim,
@@ -386,7 +364,7 @@ std::string eval_line(int line, const qd::Evaluation& r, bool json) {
 }  // namespace
 
 run::EvalReport MjcfRobot::evaluate_controllers(const run::EvalRequest& r) const {
-  Refused refused;
+  InapplicableFlags refused;
   refused.check(r.reference, "--reference");
   refused.check(r.variant != "map", "--variant");
   refused.check(r.dt_s != 0.0, "--dt");
@@ -523,7 +501,7 @@ void draw_trial(const MjcfModel& robot, const std::vector<double>& qpos, const s
 
 std::string MjcfRobot::render_trial(const run::RenderRequest& r,
                                     const std::function<void(run::Image)>& frame) const {
-  Refused refused;
+  InapplicableFlags refused;
   refused.check(r.reference, "--reference");
   refused.check(!r.variant.empty(), "--variant");
   refused.check(!r.physics.empty() && r.physics != "mujoco", "--physics");
