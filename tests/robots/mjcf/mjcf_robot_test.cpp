@@ -150,8 +150,8 @@ TEST(MjcfEvaluatorTest, StillControllerStandsOnAllFourFeet) {
   }
   const auto t = e.run(still);
   ASSERT_TRUE(t.valid) << t.reason;
-  EXPECT_NEAR(t.fitness_m, 0.0, 0.01);
-  for (double d : t.duty_factors) {
+  EXPECT_NEAR(t.fitness, 0.0, 0.01);
+  for (double d : t.descriptor) {
     EXPECT_GT(d, 0.95);
   }
 }
@@ -166,14 +166,14 @@ TEST(MjcfEvaluatorTest, TrialsAreDeterministicAcrossEvaluatorsAndThreads) {
   MjcfEvaluator a(robot);
   const auto first = a.run(genome);
   const auto again = a.run(genome);
-  MjcfTrial other;
+  qd::Evaluation other;
   std::thread([&] {
     MjcfEvaluator b(robot);
     other = b.run(genome);
   }).join();
-  EXPECT_EQ(first.fitness_m, again.fitness_m);
-  EXPECT_EQ(first.fitness_m, other.fitness_m);
-  EXPECT_EQ(first.duty_factors, other.duty_factors);
+  EXPECT_EQ(first.fitness, again.fitness);
+  EXPECT_EQ(first.fitness, other.fitness);
+  EXPECT_EQ(first.descriptor, other.descriptor);
 }
 
 TEST(MjcfEvaluatorTest, SomeGridControllerWalksTheQuadrupedForward) {
@@ -198,12 +198,12 @@ TEST(MjcfEvaluatorTest, MissingLegsFootNeverTouchesTheGround) {
   }
   const auto t = e.run(genome);
   ASSERT_TRUE(t.valid) << t.reason;
-  EXPECT_EQ(t.duty_factors[0], 0.0) << "the removed leg's foot";
-  EXPECT_GT(t.duty_factors[1] + t.duty_factors[2] + t.duty_factors[3], 0.0)
+  EXPECT_EQ(t.descriptor[0], 0.0) << "the removed leg's foot";
+  EXPECT_GT(t.descriptor[1] + t.descriptor[2] + t.descriptor[3], 0.0)
       << "the other feet still touch the ground";
   MjcfEvaluator ei(intact);
   const auto standing = ei.run(genome);
-  EXPECT_GT(standing.duty_factors[0], 0.95) << "intact, the same foot stands";
+  EXPECT_GT(standing.descriptor[0], 0.95) << "intact, the same foot stands";
   config.missing_bodies = {"tail"};
   EXPECT_THAT([&] { const MjcfModel r(config); },
               ::testing::ThrowsMessage<ConfigError>(HasSubstr("unknown body 'tail'")));
@@ -242,7 +242,7 @@ TEST(MjcfEvaluatorTest, UnpoweredActuatorsExertNothing) {
   MjcfEvaluator el(limp);
   const auto t = el.run(best_genome);
   ASSERT_TRUE(t.valid) << t.reason;
-  EXPECT_LT(std::abs(t.fitness_m), 0.05) << "intact the gait walks " << best << " m";
+  EXPECT_LT(std::abs(t.fitness), 0.05) << "intact the gait walks " << best << " m";
   config.unpowered_actuators = {"fl_hipp"};
   EXPECT_THAT([&] { const MjcfModel r(config); },
               ::testing::ThrowsMessage<ConfigError>(HasSubstr("unknown actuator 'fl_hipp'")));
@@ -277,7 +277,7 @@ TEST(MjcfEvaluatorTest, SlopeTiltsGravityBackAlongTheForwardAxis) {
   }
   const auto t = e.run(still);
   ASSERT_TRUE(t.valid) << t.reason;
-  EXPECT_LE(t.fitness_m, 0.0);
+  EXPECT_LE(t.fitness, 0.0);
   config.slope_rad = 1.0;
   EXPECT_THAT([&] { const MjcfModel r(config); },
               ::testing::ThrowsMessage<ConfigError>(HasSubstr("expected within +-pi/4")));

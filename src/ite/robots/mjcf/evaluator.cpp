@@ -10,8 +10,8 @@ namespace ite::robots::mjcf {
 MjcfEvaluator::MjcfEvaluator(const MjcfModel& robot)
     : robot_(robot), runner_(robot), signals_(robot.config().signals.size()) {}
 
-MjcfTrial MjcfEvaluator::run(std::span<const double> genome,
-                                          std::vector<double>* qpos_trace) {
+qd::Evaluation MjcfEvaluator::run(std::span<const double> genome,
+                                  std::vector<double>* qpos_trace) {
   ITE_CHECK(static_cast<int>(genome.size()) == genome_dim(),
             fmt::format("MjcfEvaluator::run: {} values, expected {} (3 per signal group)",
                         genome.size(), genome_dim()));
@@ -23,14 +23,7 @@ MjcfTrial MjcfEvaluator::run(std::span<const double> genome,
 }
 
 qd::Evaluation MjcfEvaluator::evaluate(std::span<const double> genome) {
-  const MjcfTrial t = run(genome);
-  qd::Evaluation e;
-  e.valid = t.valid;
-  e.reason = t.reason;
-  e.fitness = t.fitness_m;
-  e.descriptor = t.valid ? t.duty_factors
-                         : std::vector<double>(static_cast<std::size_t>(descriptor_dim()), 0.0);
-  return e;
+  return run(genome);
 }
 
 }  // namespace ite::robots::mjcf

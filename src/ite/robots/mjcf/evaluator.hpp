@@ -19,10 +19,12 @@ class MjcfEvaluator final : public qd::Evaluator {
 
   /// @throws std::invalid_argument on a wrong count or a value outside [0, 1]
   /// @param qpos_trace as MjcfTrialRunner::run's
-  [[nodiscard]] MjcfTrial run(std::span<const double> genome,
-                              std::vector<double>* qpos_trace = nullptr);
+  /// @returns as MjcfTrialRunner::run: fitness and duty factors; invalid trials: fitness 0,
+  ///          the descriptor is zeros
+  [[nodiscard]] qd::Evaluation run(std::span<const double> genome,
+                                   std::vector<double>* qpos_trace = nullptr);
 
-  /// valid trials: fitness and duty factors; invalid ones: the descriptor is zeros
+  /// run(genome)
   [[nodiscard]] qd::Evaluation evaluate(std::span<const double> genome) override;
 
   [[nodiscard]] int genome_dim() const override { return robot_.config().genome_dim(); }

@@ -139,7 +139,7 @@ MjcfTrialRunner::MjcfTrialRunner(const MjcfModel& robot)
   sim_.save();
 }
 
-MjcfTrial MjcfTrialRunner::run(std::span<const Signal> signals, std::vector<double>* qpos_trace) {
+qd::Evaluation MjcfTrialRunner::run(std::span<const Signal> signals, std::vector<double>* qpos_trace) {
   const MjcfRobotConfig& c = robot_.config();
   ITE_CHECK(signals.size() == c.signals.size(),
             fmt::format("MjcfTrialRunner::run: {} signals, expected {} (one per signal group)",
@@ -150,7 +150,8 @@ MjcfTrial MjcfTrialRunner::run(std::span<const Signal> signals, std::vector<doub
   const std::vector<int>& feet = robot_.foot_geoms();
   const std::size_t num_feet = feet.size();
   std::vector<int> touching(num_feet, 0);
-  MjcfTrial trial;
+  qd::Evaluation trial;
+  std::vector<double> steps_touching(num_feet, 0.0);
   const auto record = [&] {
     if (qpos_trace != nullptr) {
       const std::span<const double> q = sim_.qpos();
@@ -167,6 +168,7 @@ MjcfTrial MjcfTrialRunner::run(std::span<const Signal> signals, std::vector<doub
     }
     for (int s = 0; s < robot_.substeps(); ++s) {
       if (!sim_.step(trial.reason)) {
+        trial.descriptor.assign(num_feet, 0.0);
         return trial;
       }
       if (s == 0) {
@@ -180,8 +182,7 @@ MjcfTrial MjcfTrialRunner::run(std::span<const Signal> signals, std::vector<doub
           }
         }
         for (std::size_t f = 0; f < num_feet; ++f) {
-          trial.duty_factors.resize(num_feet, 0.0);
-          trial.duty_factors[f] += touching[f];
+          steps_touching[f] += touching[f];
           touching[f] = 0;
         }
       }
@@ -189,14 +190,14 @@ MjcfTrial MjcfTrialRunner::run(std::span<const Signal> signals, std::vector<doub
     record();
   }
   const std::array<double, 3> end = sim_.body_position(robot_.base_body());
-  trial.fitness_m = 0.0;
+  trial.fitness = 0.0;
   for (std::size_t i = 0; i < 3; ++i) {
-    trial.fitness_m += (end[i] - p0[i]) * c.forward_axis[i];
+    trial.fitness += (end[i] - p0[i]) * c.forward_axis[i];
   }
-  for (double& d : trial.duty_factors) {
+  for (double& d : steps_touching) {
     d /= static_cast<double>(num_steps);
   }
-  trial.duty_factors.resize(num_feet, 0.0);
+  trial.descriptor = std::move(steps_touching);
   trial.valid = true;
   return trial;
 }

@@ -10,20 +10,11 @@
 #include <string>
 #include <vector>
 
+#include "ite/qd/evaluator.hpp"
 #include "ite/robots/mjcf/robot_config.hpp"
 #include "ite/sim/mujoco/mjcf_simulation.hpp"
 
 namespace ite::robots::mjcf {
-
-/// The outcome of one trial of a user's robot.
-struct MjcfTrial {
-  bool valid{false};
-  std::string reason;                ///< why it is invalid
-  double fitness_m{0.0};             ///< base displacement along the forward axis
-  /// per foot, the fraction of control steps touching the ground (an invalid trial: what was
-  /// counted so far, not normalised; empty if it failed in its first control step)
-  std::vector<double> duty_factors;
-};
 
 /// A user's robot compiled once (shared read-only by the threads' runners), damaged and on its
 /// slope as its config says, with its names resolved.
@@ -90,8 +81,12 @@ class MjcfTrialRunner {
   ///        genome with the paper's smoothed square waves)
   /// @param qpos_trace if not null, receives the robot's configuration (nq values each) at the
   ///        start and after every control step, one after another: what `ite render` draws
+  /// @returns the trial as a map sees it: fitness = the base's displacement along the forward
+  ///          axis (m), descriptor = per foot, the fraction of control steps touching the
+  ///          ground; an invalid trial (MuJoCo failed: `reason` says why) has fitness 0 and
+  ///          a descriptor of zeros
   /// @throws std::invalid_argument on a wrong count
-  [[nodiscard]] MjcfTrial run(std::span<const Signal> signals,
+  [[nodiscard]] qd::Evaluation run(std::span<const Signal> signals,
                               std::vector<double>* qpos_trace = nullptr);
 
  private:

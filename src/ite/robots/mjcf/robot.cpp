@@ -526,7 +526,7 @@ std::string MjcfRobot::render_trial(const run::RenderRequest& r,
   }
   MjcfEvaluator evaluator(robot);
   std::vector<double> qpos;
-  const MjcfTrial trial = evaluator.run(genome, &qpos);
+  const qd::Evaluation trial = evaluator.run(genome, &qpos);
   if (qpos.size() / static_cast<std::size_t>(robot.num_qpos()) == 0) {
     throw SimError(fmt::format("the trial produced no samples to render ({})", trial.reason));
   }
@@ -538,7 +538,7 @@ std::string MjcfRobot::render_trial(const run::RenderRequest& r,
   (void)frame;
   throw ConfigError("ite render: this ite was built without rendering (ITE_WITH_RENDER)");
 #endif
-  return fmt::format("{:.3f} m{}", trial.fitness_m,
+  return fmt::format("{:.3f} m{}", trial.fitness,
                      trial.valid ? "" : " (invalid: " + trial.reason + ")");
 }
 
