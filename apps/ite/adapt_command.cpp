@@ -164,29 +164,6 @@ void run_external(const AdaptOptions& opt, const adapt::Repertoire& repertoire, 
   std::fflush(stdout);
 }
 
-/// The trace CSV of a simulated adaptation, one row per trial.
-std::string trace_header(std::size_t num_behaviour) {
-  std::string csv = "trial,entry,cell,prior,predicted_mean,predicted_stddev,ucb,measured,observed,"
-                    "best,max_mean,stop_threshold,stop_met";
-  for (std::size_t i = 0; i < num_behaviour; ++i) {
-    csv += fmt::format(",d{}", i);
-  }
-  return csv + '\n';
-}
-
-std::string trace_row(int k, const run::TrialRecord& r) {
-  const adapt::Proposal& p = r.trial.proposal;
-  const adapt::Trial& t = r.trial;
-  std::string row = fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}", k, p.entry_index,
-                                p.cell_index, p.prior, p.mean, p.stddev, p.ucb, r.measured,
-                                t.observed, t.best_observed, t.max_mean, t.stop_threshold,
-                                t.stop_met ? 1 : 0);
-  for (double d : r.behaviour) {
-    row += fmt::format(",{}", d);
-  }
-  return row + '\n';
-}
-
 void print_trial_line(int k, const run::TrialRecord& r) {
   const adapt::Proposal& p = r.trial.proposal;
   const adapt::Trial& t = r.trial;
@@ -354,7 +331,7 @@ void adapt_simulated(const AdaptOptions& opt, run::Method method, const Simulate
     print_header(opt, robot, map, trials, map_best, map_path);
   }
   Rng noise_rng = Rng::derive(opt.seed, 2);
-  std::string csv = trace_header(map.elites.front().descriptor.size());
+  run::AdaptationTrace trace(map.elites.front().descriptor.size());
   run::AdaptationOptions options;
   if (opt.noise == "paper") {
     options.noise = [&noise_rng](double measured) { return paper_noise(measured, noise_rng); };
@@ -363,9 +340,9 @@ void adapt_simulated(const AdaptOptions& opt, run::Method method, const Simulate
     if (!opt.quiet) {
       print_trial_line(a.num_trials(), r);
     }
-    csv += trace_row(a.num_trials(), r);
+    trace.add(a.num_trials(), r);
     if (!opt.trace.empty()) {
-      write_file_atomically(opt.trace, csv);  // after every trial: nothing is lost
+      write_file_atomically(opt.trace, trace.csv());  // after every trial: nothing is lost
     }
   };
   const run::AdaptationRun run =

@@ -89,28 +89,28 @@ Layout layout_of(const io::MapFile& map) {
   return l;
 }
 
-/// "c0,...,c{D-1}" of an entry: grid coordinates, or the raw descriptor for a CVT.
-std::string coords_of(const io::MapFile& map, const qd::Elite& e) {
-  std::string s;
+/// Adds the columns c0..c{D-1} of an entry: grid coordinates, or the raw descriptor for a CVT.
+void add_coords(io::CsvRow& row, const io::MapFile& map, const qd::Elite& e) {
   if (const auto* g = std::get_if<qd::Grid>(&map.cells)) {
-    const std::vector<std::int64_t> m = g->multi_index(e.cell_index);
-    for (std::size_t i = 0; i < m.size(); ++i) {
-      s += fmt::format("{}{}", i > 0 ? "," : "", m[i]);
+    for (const std::int64_t m : g->multi_index(e.cell_index)) {
+      row.add(m);
     }
   } else {
-    for (std::size_t i = 0; i < e.descriptor.size(); ++i) {
-      s += fmt::format("{}{:.6g}", i > 0 ? "," : "", e.descriptor[i]);
+    for (const double d : e.descriptor) {
+      row.general(d, 6);
     }
   }
-  return s;
 }
 
-std::string coords_header(std::size_t num_dims) {
-  std::string s;
+/// {before..., c0, ..., c{D-1}, after...}
+std::vector<std::string> columns_with_coords(std::vector<std::string> before,
+                                             std::size_t num_dims,
+                                             const std::vector<std::string>& after) {
   for (std::size_t i = 0; i < num_dims; ++i) {
-    s += fmt::format("{}c{}", i > 0 ? "," : "", i);
+    before.push_back(fmt::format("c{}", i));
   }
-  return s;
+  before.insert(before.end(), after.begin(), after.end());
+  return before;
 }
 
 std::vector<std::string> layout_args(const Layout& l) {
@@ -150,13 +150,16 @@ void run_plot_map(const PlotMapOptions& opt) {
     throw ConfigError(fmt::format("{}: the map has no entries to plot", opt.map));
   }
   const Layout layout = layout_of(map);
-  std::string csv = "cell," + coords_header(layout.num_dims) + ",fitness\n";
+  io::CsvWriter csv(columns_with_coords({"cell"}, layout.num_dims, {"fitness"}), "map.csv");
   for (const qd::Elite& e : map.elites) {
-    csv += fmt::format("{},{},{:.6g}\n", e.cell_index, coords_of(map, e), e.fitness);
+    io::CsvRow row;
+    row.add(e.cell_index);
+    add_coords(row, map, e);
+    csv.write(row.general(e.fitness, 6));
   }
   const ScratchDir scratch;
   const fs::path data = scratch.path() / "map.csv";
-  write_file_atomically(data, csv);
+  write_file_atomically(data, csv.text());
   std::int64_t num_cells = 0;
   std::visit([&](const auto& c) { num_cells = c.num_cells(); }, map.cells);
   std::vector<std::string> args{"--csv", data.string(), "--out", opt.out, "--title",
@@ -313,27 +316,31 @@ void run_plot_adapt(const PlotAdaptOptions& opt) {
   const std::vector<std::vector<double>> means = replay_means(opt, trace, map, map_path, arm);
   const std::size_t n = map.elites.size();
   const Layout layout = layout_of(map);
-  std::string csv = "entry," + coords_header(layout.num_dims);
+  std::vector<std::string> mean_columns;
   for (std::size_t k = 0; k < means.size(); ++k) {
-    csv += fmt::format(",mean{}", k);
+    mean_columns.push_back(fmt::format("mean{}", k));
   }
-  csv += '\n';
+  io::CsvWriter csv(columns_with_coords({"entry"}, layout.num_dims, mean_columns), "means.csv");
   for (std::size_t i = 0; i < n; ++i) {
-    csv += fmt::format("{},{}", i, coords_of(map, map.elites[i]));
+    io::CsvRow row;
+    row.add(i);
+    add_coords(row, map, map.elites[i]);
     for (const std::vector<double>& m : means) {
-      csv += fmt::format(",{:.5g}", m[i]);
+      row.general(m[i], 5);
     }
-    csv += '\n';
+    csv.write(row);
   }
-  std::string tested = "trial,entry," + coords_header(layout.num_dims) + ",observed\n";
+  io::CsvWriter tested(columns_with_coords({"trial", "entry"}, layout.num_dims, {"observed"}),
+                       "tested.csv");
   for (const TraceRow& r : trace) {
-    tested += fmt::format("{},{},{},{:.6g}\n", r.trial, r.entry,
-                          coords_of(map, map.elites[static_cast<std::size_t>(r.entry)]),
-                          r.observed);
+    io::CsvRow row;
+    row.add(r.trial).add(r.entry);
+    add_coords(row, map, map.elites[static_cast<std::size_t>(r.entry)]);
+    tested.write(row.general(r.observed, 6));
   }
   const ScratchDir scratch;
-  write_file_atomically(scratch.path() / "means.csv", csv);
-  write_file_atomically(scratch.path() / "tested.csv", tested);
+  write_file_atomically(scratch.path() / "means.csv", csv.text());
+  write_file_atomically(scratch.path() / "tested.csv", tested.text());
   fs::create_directories(opt.out);
   std::vector<std::string> args{"--means", (scratch.path() / "means.csv").string(), "--tested",
                                 (scratch.path() / "tested.csv").string(), "--out-dir", opt.out,
@@ -624,26 +631,33 @@ std::vector<std::string> compare_notes(const std::vector<CompareRun>& runs, bool
 
 /// Every stats row of every run, for the figure script.
 std::string compare_data_csv(const std::vector<CompareRun>& runs, bool any_cpu) {
-  // CSV text fields (a group or emitter may hold commas)
-  const auto quoted = [](const std::string& text) { return io::csv_quoted(text); };
-  std::string data = "group,run,evaluations,coverage_pct,fitness_sum,best,hours\n";
+  // text fields in quotes (a group or emitter may hold commas)
+  io::CsvWriter data({"group", "run", "evaluations", "coverage_pct", "fitness_sum", "best",
+                      "hours"},
+                     "the data of ite plot compare");
   for (const CompareRun& r : runs) {
     for (std::size_t i = 0; i < r.evaluations.size(); ++i) {
       const double s = any_cpu ? (r.cpu_s.empty() ? std::nan("") : r.cpu_s[i]) : r.elapsed_s[i];
-      data += fmt::format("{},{},{},{:.6g},{:.8g},{:.8g},{}\n", quoted(r.group), quoted(r.dir),
-                          r.evaluations[i], 100.0 * r.coverage[i], fitness_sum(r, i), r.best[i],
-                          std::isnan(s) ? std::string{} : fmt::format("{:.6g}", s / 3600.0));
+      io::CsvRow row;
+      row.quoted(r.group).quoted(r.dir).add(r.evaluations[i]).general(100.0 * r.coverage[i], 6);
+      row.general(fitness_sum(r, i), 8).general(r.best[i], 8);
+      if (std::isnan(s)) {
+        row.add("");
+      } else {
+        row.general(s / 3600.0, 6);
+      }
+      data.write(row);
     }
   }
-
-  return data;
+  return data.text();
 }
 
 /// Prints each run's last stats row and returns them as the table beside the figure.
 std::string print_compare_table(const std::vector<CompareRun>& runs) {
-  const auto quoted = [](const std::string& text) { return io::csv_quoted(text); };
-  std::string csv = "run,run_dir,group,emitter,generation,evaluations,elites,coverage_pct,"
-                    "fitness_sum,best,qd_score,qd_score_offset,cpu_h,wall_h\n";
+  io::CsvWriter csv({"run", "run_dir", "group", "emitter", "generation", "evaluations", "elites",
+                     "coverage_pct", "fitness_sum", "best", "qd_score", "qd_score_offset",
+                     "cpu_h", "wall_h"},
+                    "the table of ite plot compare");
   std::size_t width = 3;
   for (const CompareRun& r : runs) {
     width = std::max(width, r.dir.size());
@@ -653,16 +667,17 @@ std::string print_compare_table(const std::vector<CompareRun>& runs) {
   for (const CompareRun& r : runs) {
     const std::size_t i = r.evaluations.size() - 1;
     const std::string cpu_h = r.cpu_s.empty() ? "" : fmt::format("{:.4f}", r.cpu_s[i] / 3600.0);
-    csv += fmt::format("{},{},{},{},{},{},{},{:.6f},{:.4f},{:.6f},{:.4f},{},{},{:.4f}\n",
-                       quoted(r.name), quoted(r.dir), quoted(r.group), quoted(r.emitter),
-                       r.generations[i], r.evaluations[i], r.elites[i], 100.0 * r.coverage[i],
-                       fitness_sum(r, i), r.best[i], r.qd_score[i], r.qd_score_offset, cpu_h,
-                       r.elapsed_s[i] / 3600.0);
+    io::CsvRow row;
+    row.quoted(r.name).quoted(r.dir).quoted(r.group).quoted(r.emitter).add(r.generations[i]);
+    row.add(r.evaluations[i]).add(r.elites[i]).fixed(100.0 * r.coverage[i], 6);
+    row.fixed(fitness_sum(r, i), 4).fixed(r.best[i], 6).fixed(r.qd_score[i], 4);
+    row.add(r.qd_score_offset).add(cpu_h).fixed(r.elapsed_s[i] / 3600.0, 4);
+    csv.write(row);
     fmt::print("{:<{}} {:>12} {:>8.1f}% {:>12.1f} {:>7.4g} {:>9}  {}\n", r.dir, width,
                r.evaluations[i], 100.0 * r.coverage[i], fitness_sum(r, i), r.best[i],
                cpu_h.empty() ? "-" : fmt::format("{:.3f}", r.cpu_s[i] / 3600.0), r.group);
   }
-  return csv;
+  return csv.text();
 }
 
 void run_plot_compare(const PlotCompareOptions& opt) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 #include <unistd.h>
@@ -90,6 +91,52 @@ TEST(CsvTest, FilesReadAsTheirText) {
   EXPECT_EQ(t.records()[0].field(1), "");  // a resumed run's empty cpu_s
   EXPECT_EQ(t.records()[1].number(1), 0.5);
   std::filesystem::remove(path);
+}
+
+TEST(CsvWriterTest, WrittenTablesReadBackToTheSameFieldsAndNumbers) {
+  // the reader is the independent check of the writer: every field and number comes back
+  CsvWriter w({"name", "trial", "x", "fixed", "general", "ok"}, "a test table");
+  const std::vector<double> xs{0.1, 1.0 / 3.0, -2.5e-300, 12345678.9};
+  for (std::size_t k = 0; k < xs.size(); ++k) {
+    CsvRow row;
+    row.quoted(k == 0 ? "a, \"b\"" : "plain").add(static_cast<long>(k) - 1).add(xs[k]);
+    row.fixed(xs[k], 3).general(xs[k], 4).add(k % 2 == 0);
+    w.write(row);
+  }
+  EXPECT_EQ(w.num_rows(), xs.size());
+  EXPECT_EQ(w.header(), "name,trial,x,fixed,general,ok\n");
+  const CsvTable t = table(w.text());
+  ASSERT_EQ(t.records().size(), xs.size());
+  EXPECT_EQ(t.records()[0].field(0), "a, \"b\"");
+  for (std::size_t k = 0; k < xs.size(); ++k) {
+    const CsvRecord& r = t.records()[k];
+    EXPECT_EQ(r.integer(t.column("trial")), static_cast<long>(k) - 1);
+    EXPECT_EQ(r.number(t.column("x")), xs[k]) << "the shortest text reads back exactly";
+    EXPECT_NEAR(r.number(t.column("fixed")), xs[k], 0.0005);
+    EXPECT_NEAR(r.number(t.column("general")), xs[k], std::abs(xs[k]) * 1e-3);
+    EXPECT_EQ(r.integer(t.column("ok")), k % 2 == 0 ? 1 : 0);
+  }
+  EXPECT_EQ(t.records()[0].field(t.column("fixed")), "0.100");
+  EXPECT_EQ(t.records()[1].field(0), "plain");
+  CsvRow text;
+  text.add("stuck:5:45,weak:2:0.5").add("plain").add("a \"b\"");
+  EXPECT_EQ(text.text(), "\"stuck:5:45,weak:2:0.5\",plain,\"a \"\"b\"\"\"\n")
+      << "text is quoted only when it must be";
+  EXPECT_EQ(t.records()[3].field(t.column("general")), "1.235e+07");
+}
+
+TEST(CsvWriterTest, ARowOfAnotherWidthThanTheHeaderIsRefused) {
+  CsvWriter w({"a", "b"}, "the trace of a test");
+  CsvRow narrow;
+  narrow.add(1);
+  EXPECT_THAT([&] { w.write(narrow); },
+              ThrowsMessage<std::logic_error>(
+                  HasSubstr("the trace of a test: a row of 1 fields, expected 2 as in the header")));
+  CsvRow wide;
+  wide.add_all(std::vector<double>{1.0, 2.0, 3.0});
+  EXPECT_THROW(w.write(wide), std::logic_error);
+  EXPECT_EQ(w.num_rows(), 0U);
+  EXPECT_EQ(w.text(), "a,b\n") << "nothing of a refused row is written";
 }
 
 }  // namespace

@@ -6,7 +6,6 @@
 #include <limits>
 #include <mutex>
 #include <optional>
-#include <sstream>
 
 #include <fmt/format.h>
 
@@ -17,6 +16,7 @@
 #include "ite/core/parallel.hpp"
 #include "ite/core/rng.hpp"
 #include "ite/core/version.hpp"
+#include "ite/io/csv.hpp"
 #include "ite/robots/registry.hpp"
 
 namespace ite::experiments {
@@ -27,9 +27,11 @@ using Json = nlohmann::ordered_json;
 
 namespace {
 
-constexpr const char* kRawHeader =
-    "condition_index,condition,replicate,method,target_x_m,target_y_m,success,"
-    "trials_to_success,distance_after_trials_m,trials\n";
+const std::vector<std::string> kRawColumns{
+    "condition_index", "condition", "replicate",         "method",
+    "target_x_m",      "target_y_m", "success",          "trials_to_success",
+    "distance_after_trials_m",       "trials"};
+constexpr const char* kRawWhat = "a cell of ite experiment arm (condition_index,condition,...)";
 
 // the median as the experiment has always computed it (the mean of the middle two)
 double median(std::vector<double> v) {
@@ -41,31 +43,27 @@ double median(std::vector<double> v) {
   return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-std::string row_text(int condition, const std::string& name, int replicate,
-                     const ArmCellRow& row, int trials) {
-  return fmt::format("{},\"{}\",{},{},{},{},{},{},{},{}\n", condition, name, replicate, row.method,
-                     row.target.x_m, row.target.y_m, row.trials_to_success > 0 ? 1 : 0,
-                     row.trials_to_success, row.final_distance_m, trials);
+io::CsvRow row_of(int condition, const std::string& name, int replicate, const ArmCellRow& row,
+                  int trials) {
+  io::CsvRow r;
+  r.add(condition).quoted(name).add(replicate).add(row.method).add(row.target.x_m);
+  r.add(row.target.y_m).add(row.trials_to_success > 0).add(row.trials_to_success);
+  r.add(row.final_distance_m).add(trials);
+  return r;
 }
 
-// the rows of a finished cell file, or nothing when it is missing or incomplete
-std::optional<std::vector<std::string>> read_cell(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) {
+// the table of a finished cell file (its two rows: ite, then bo), or nothing when it is
+// missing or incomplete
+std::optional<io::CsvTable> read_cell(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) {
     return std::nullopt;
   }
-  std::vector<std::string> rows;
-  std::string line;
-  std::getline(in, line);  // header
-  while (std::getline(in, line)) {
-    if (!line.empty()) {
-      rows.push_back(line + "\n");
-    }
-  }
-  if (rows.size() != 2) {
+  io::CsvTable table = io::CsvTable::read_file(path, kRawWhat);
+  if (table.records().size() != 2) {
     return std::nullopt;
   }
-  return rows;
+  return table;
 }
 
 struct Cell {
@@ -194,14 +192,15 @@ void ArmExperiment::run(int threads,
         const Cell& cell = x.cells[x.pending[k]];
         const arm::DamageCondition& condition =
             x.conditions[static_cast<std::size_t>(cell.condition)];
-        std::string text = kRawHeader;
+        io::CsvWriter table(kRawColumns, cell.path.string());
         for (const ArmCellRow& row :
              run_arm_cell(x.map, condition.damage,
                           arm_cell_seed(x.options.seed, cell.condition, cell.replicate),
                           x.options.trials)) {
-          text += row_text(cell.condition, condition.name, cell.replicate, row, x.options.trials);
+          table.write(row_of(cell.condition, condition.name, cell.replicate, row,
+                             x.options.trials));
         }
-        write_file_atomically(cell.path, text);
+        write_file_atomically(cell.path, table.text());
         const std::lock_guard<std::mutex> lock(mutex);
         finished[k] = true;
         ++num_done;
@@ -222,7 +221,7 @@ void ArmExperiment::run(int threads,
 ArmSummary ArmExperiment::summarise() const {
   const Impl& x = *impl_;
   const ArmExperimentOptions& opt = x.options;
-  std::string raw = kRawHeader;
+  io::CsvWriter raw(kRawColumns, (opt.dir / "raw.csv").string());
 
   struct Stats {
     std::vector<double> trials;    // failures count as trials + 1
@@ -233,27 +232,29 @@ ArmSummary ArmExperiment::summarise() const {
   std::vector<std::array<Stats, 2>> per_condition(x.conditions.size());
   std::array<Stats, 2> overall;
   for (const Cell& cell : x.cells) {
-    const std::optional<std::vector<std::string>> rows = read_cell(cell.path);
-    if (!rows) {
+    const std::optional<io::CsvTable> table = read_cell(cell.path);
+    if (!table) {
       throw IoError(fmt::format("{}: missing or incomplete cell file", cell.path.string()));
     }
-    for (const std::string& row : *rows) {
-      raw += row;
-      // condition_index,"name",replicate,method,tx,ty,success,trials_to_success,distance,trials
-      const std::size_t close = row.find('"', row.find('"') + 1);
-      std::vector<std::string> f;
-      std::stringstream tail(row.substr(close + 2));
-      std::string field;
-      while (std::getline(tail, field, ',')) {
-        f.push_back(field);
+    const std::size_t c_method = table->column("method");
+    const std::size_t c_success = table->column("success");
+    const std::size_t c_trials = table->column("trials_to_success");
+    const std::size_t c_distance = table->column("distance_after_trials_m");
+    for (const io::CsvRecord& record : table->records()) {
+      io::CsvRow row;  // as the cell has it (the condition's name in quotes)
+      for (std::size_t k = 0; k < record.size(); ++k) {
+        if (k == 1) {
+          row.quoted(record.field(k));
+        } else {
+          row.add(record.field(k));
+        }
       }
-      if (f.size() != 8) {
-        throw IoError(fmt::format("{}: malformed row '{}'", cell.path.string(), row));
-      }
-      const int m = f[1] == "ite" ? 0 : 1;
-      const bool success = f[4] == "1";
-      const double trials = success ? std::stod(f[5]) : opt.trials + 1.0;
-      const double distance = std::stod(f[6]);
+      raw.write(row);
+      const int m = record.field(c_method) == "ite" ? 0 : 1;
+      const bool success = record.integer(c_success) == 1;
+      const double trials =
+          success ? static_cast<double>(record.integer(c_trials)) : opt.trials + 1.0;
+      const double distance = record.number(c_distance);
       for (Stats* s : {&per_condition[static_cast<std::size_t>(cell.condition)][m], &overall[m]}) {
         s->trials.push_back(trials);
         s->distance.push_back(distance);
@@ -261,19 +262,22 @@ ArmSummary ArmExperiment::summarise() const {
       }
     }
   }
-  write_file_atomically(opt.dir / "raw.csv", raw);
-  std::string summary =
-      "condition_index,condition,replicates,ite_success_rate,bo_success_rate,ite_median_trials,"
-      "bo_median_trials,ite_median_distance_m,bo_median_distance_m\n";
+  write_file_atomically(opt.dir / "raw.csv", raw.text());
+  io::CsvWriter summary({"condition_index", "condition", "replicates", "ite_success_rate",
+                         "bo_success_rate", "ite_median_trials", "bo_median_trials",
+                         "ite_median_distance_m", "bo_median_distance_m"},
+                        (opt.dir / "summary.csv").string());
   for (std::size_t c = 0; c < x.conditions.size(); ++c) {
     const auto& s = per_condition[c];
-    summary += fmt::format("{},\"{}\",{},{},{},{},{},{},{}\n", c, x.conditions[c].name,
-                           opt.replicates, s[0].successes / static_cast<double>(opt.replicates),
-                           s[1].successes / static_cast<double>(opt.replicates),
-                           median(s[0].trials), median(s[1].trials), median(s[0].distance),
-                           median(s[1].distance));
+    io::CsvRow row;
+    row.add(c).quoted(x.conditions[c].name).add(opt.replicates);
+    row.add(s[0].successes / static_cast<double>(opt.replicates));
+    row.add(s[1].successes / static_cast<double>(opt.replicates));
+    row.add(median(s[0].trials)).add(median(s[1].trials));
+    row.add(median(s[0].distance)).add(median(s[1].distance));
+    summary.write(row);
   }
-  write_file_atomically(opt.dir / "summary.csv", summary);
+  write_file_atomically(opt.dir / "summary.csv", summary.text());
   const double n = static_cast<double>(x.cells.size());
   Json j;
   j["conditions"] = x.conditions.size();

@@ -9,6 +9,7 @@
 
 #include "ite/core/atomic_file.hpp"
 #include "ite/core/error.hpp"
+#include "ite/io/csv.hpp"
 
 namespace ite::experiments {
 
@@ -29,9 +30,11 @@ std::string raw_row(const CellResult& r) {
   for (std::size_t k = 0; k < r.curve.size(); ++k) {
     curve += fmt::format("{}{:.4f}", k > 0 ? ";" : "", r.curve[k]);
   }
-  return fmt::format("{},{},{},{},{},{},{},{:.6f},{:.6f},{:.6f},{:.6f},{}\n", r.condition,
-                     r.method, r.map_index, r.replicate, r.slope_deg, r.trials, r.stopped ? 1 : 0,
-                     r.best_observed, r.best_measured, r.reference, r.compute_s, curve);
+  io::CsvRow row;
+  row.add(r.condition).add(r.method).add(r.map_index).add(r.replicate).add(r.slope_deg);
+  row.add(r.trials).add(r.stopped).fixed(r.best_observed, 6).fixed(r.best_measured, 6);
+  row.fixed(r.reference, 6).fixed(r.compute_s, 6).add(curve);
+  return row.text();
 }
 
 std::vector<CellResult> read_raw(const fs::path& path) {

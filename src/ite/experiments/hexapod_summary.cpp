@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "ite/core/statistics.hpp"
+#include "ite/io/csv.hpp"
 
 namespace ite::experiments {
 
@@ -53,9 +54,11 @@ Json summary_json(const Plan& plan, const std::vector<CellResult>& rows,
   s["stop_criterion"] = plan.use_stop;
   s["adaptations"] = rows.size();
   Json conditions = Json::array();
-  summary_csv = "condition,label,slope_deg,method,n,median_trials,q25_trials,q75_trials,"
-                "median_performance,q25_performance,q75_performance,reference,beats_reference,"
-                "median_adaptation_time_s\n";
+  io::CsvWriter table({"condition", "label", "slope_deg", "method", "n", "median_trials",
+                       "q25_trials", "q75_trials", "median_performance", "q25_performance",
+                       "q75_performance", "reference", "beats_reference",
+                       "median_adaptation_time_s"},
+                      "the summary.csv of ite experiment");
   for (const Condition& c : plan.conditions) {
     Json jc;
     jc["condition"] = c.name;
@@ -99,15 +102,17 @@ Json summary_json(const Plan& plan, const std::vector<CellResult>& rows,
       methods[m] = jm;
       const Quartiles qt = quartiles(trials);
       const Quartiles qp = quartiles(perf);
-      summary_csv += fmt::format("{},\"{}\",{},{},{},{},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{},{:.1f}\n",
-                                 c.name, c.label, c.slope_deg, m, trials.size(), qt.median, qt.q25,
-                                 qt.q75, qp.median, qp.q25, qp.q75, reference, beats,
-                                 median(time_s));
+      io::CsvRow row;
+      row.add(c.name).quoted(c.label).add(c.slope_deg).add(m).add(trials.size());
+      row.add(qt.median).add(qt.q25).add(qt.q75).fixed(qp.median, 4).fixed(qp.q25, 4);
+      row.fixed(qp.q75, 4).fixed(reference, 4).add(beats).fixed(median(time_s), 1);
+      table.write(row);
     }
     jc["methods"] = methods;
     conditions.push_back(jc);
   }
   s["conditions"] = conditions;
+  summary_csv = table.text();
 
   // pooled over conditions, per method (the knock-outs figure)
   if (!plan.checkpoints.empty()) {

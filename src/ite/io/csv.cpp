@@ -5,6 +5,7 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 #include <system_error>
 #include <utility>
 
@@ -116,6 +117,58 @@ std::string csv_record(std::span<const std::string> fields) {
   }
   out += '\n';
   return out;
+}
+
+// --- writing ---------------------------------------------------------------------------------
+
+CsvRow& CsvRow::add(std::string_view text) {
+  if (text.find_first_of(",\"\r\n") != std::string_view::npos) {
+    return quoted(text);
+  }
+  fields_.emplace_back(text);
+  return *this;
+}
+
+CsvRow& CsvRow::quoted(std::string_view text) {
+  fields_.push_back(csv_quoted(text));
+  return *this;
+}
+
+CsvRow& CsvRow::add(double value) {
+  fields_.push_back(fmt::format("{}", value));
+  return *this;
+}
+
+CsvRow& CsvRow::add_all(std::span<const double> values) {
+  for (const double v : values) {
+    add(v);
+  }
+  return *this;
+}
+
+CsvRow& CsvRow::fixed(double value, int decimals) {
+  fields_.push_back(fmt::format("{:.{}f}", value, decimals));
+  return *this;
+}
+
+CsvRow& CsvRow::general(double value, int digits) {
+  fields_.push_back(fmt::format("{:.{}g}", value, digits));
+  return *this;
+}
+
+std::string CsvRow::text() const { return csv_record(fields_); }
+
+CsvWriter::CsvWriter(std::vector<std::string> columns, std::string name)
+    : columns_(std::move(columns)), name_(std::move(name)), text_(csv_record(columns_)) {}
+
+CsvWriter& CsvWriter::write(const CsvRow& row) {
+  if (row.size() != columns_.size()) {
+    throw std::logic_error(fmt::format("{}: a row of {} fields, expected {} as in the header",
+                                       name_, row.size(), columns_.size()));
+  }
+  text_ += row.text();
+  ++num_rows_;
+  return *this;
 }
 
 // --- tables ---------------------------------------------------------------------------------

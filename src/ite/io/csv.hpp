@@ -12,6 +12,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 namespace ite::io {
@@ -101,5 +102,65 @@ class CsvTable {
 /// @returns the fields joined by commas, ended by a newline (fields written as given: format
 ///          numbers, quote text with `csv_quoted`)
 [[nodiscard]] std::string csv_record(std::span<const std::string> fields);
+
+/// One record being written: fields are added in column order, numbers formatted as ite
+/// writes them (integers in decimal, reals as the shortest text that reads back as the same
+/// double unless a precision is asked, booleans as 1 / 0).
+class CsvRow {
+ public:
+  /// text as is, or in quotes (`csv_quoted`) when it holds a comma, a quote or a line end
+  CsvRow& add(std::string_view text);
+  CsvRow& add(const char* text) { return add(std::string_view(text)); }
+  CsvRow& add(const std::string& text) { return add(std::string_view(text)); }
+  /// text in quotes (`csv_quoted`) always
+  CsvRow& quoted(std::string_view text);
+  CsvRow& add(bool value) { return add(std::string_view(value ? "1" : "0")); }
+  CsvRow& add(double value);
+  template <class Int>
+    requires(std::is_integral_v<Int> && !std::is_same_v<Int, bool>)
+  CsvRow& add(Int value) {
+    fields_.push_back(std::to_string(value));
+    return *this;
+  }
+  /// each value with add(double)
+  CsvRow& add_all(std::span<const double> values);
+  /// a real with `decimals` digits after the point ("{:.Nf}")
+  CsvRow& fixed(double value, int decimals);
+  /// a real with `digits` significant digits ("{:.Ng}")
+  CsvRow& general(double value, int digits);
+
+  [[nodiscard]] std::size_t size() const { return fields_.size(); }
+  [[nodiscard]] const std::vector<std::string>& fields() const { return fields_; }
+  /// @returns csv_record(fields())
+  [[nodiscard]] std::string text() const;
+
+ private:
+  std::vector<std::string> fields_;
+};
+
+/// A CSV table being written: its header, then rows of the header's width (a row of another
+/// width is a programming error: std::logic_error naming both widths and the table).
+class CsvWriter {
+ public:
+  /// @param name names the table in messages ("the trace of ite adapt")
+  CsvWriter(std::vector<std::string> columns, std::string name);
+
+  /// appends a row
+  /// @throws std::logic_error if its width is not the header's
+  CsvWriter& write(const CsvRow& row);
+
+  [[nodiscard]] const std::vector<std::string>& columns() const { return columns_; }
+  [[nodiscard]] std::size_t num_rows() const { return num_rows_; }
+  /// @returns the header line (ended by a newline)
+  [[nodiscard]] std::string header() const { return csv_record(columns_); }
+  /// @returns the whole table so far: the header line, then the rows
+  [[nodiscard]] const std::string& text() const { return text_; }
+
+ private:
+  std::vector<std::string> columns_;
+  std::string name_;
+  std::string text_;
+  std::size_t num_rows_{0};
+};
 
 }  // namespace ite::io

@@ -1,5 +1,7 @@
 #include "ite/io/map_text.hpp"
 
+#include "ite/io/csv.hpp"
+
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -122,25 +124,20 @@ MapFile read_ite2015_text(const std::filesystem::path& path, qd::CellSpace cells
 
 std::string to_csv(const MapFile& map) {
   const std::size_t descriptor_dim = descriptor_dim_of(map.cells);
-  std::string out = "cell_index,evaluation_index,fitness";
+  std::vector<std::string> columns{"cell_index", "evaluation_index", "fitness"};
   for (std::size_t k = 0; k < descriptor_dim; ++k) {
-    out += fmt::format(",d{}", k);
+    columns.push_back(fmt::format("d{}", k));
   }
   for (std::size_t k = 0; k < map.genome_dim; ++k) {
-    out += fmt::format(",p{}", k);
+    columns.push_back(fmt::format("p{}", k));
   }
-  out += '\n';
+  CsvWriter table(std::move(columns), "the CSV of a map");
   for (const qd::Elite& e : map.elites) {
-    out += fmt::format("{},{},{}", e.cell_index, e.evaluation_index, e.fitness);
-    for (double d : e.descriptor) {
-      out += fmt::format(",{}", d);
-    }
-    for (double g : e.genome) {
-      out += fmt::format(",{}", g);
-    }
-    out += '\n';
+    CsvRow row;
+    row.add(e.cell_index).add(e.evaluation_index).add(e.fitness);
+    table.write(row.add_all(e.descriptor).add_all(e.genome));
   }
-  return out;
+  return table.text();
 }
 
 }  // namespace ite::io

@@ -136,4 +136,40 @@ TrialFn robot_trial(const Robot& robot) {
   };
 }
 
+namespace {
+
+std::vector<std::string> trace_columns(std::size_t descriptor_dim) {
+  std::vector<std::string> columns{"trial",           "entry",      "cell",     "prior",
+                                   "predicted_mean",  "predicted_stddev", "ucb", "measured",
+                                   "observed",        "best",       "max_mean", "stop_threshold",
+                                   "stop_met"};
+  for (std::size_t i = 0; i < descriptor_dim; ++i) {
+    columns.push_back(fmt::format("d{}", i));
+  }
+  return columns;
+}
+
+}  // namespace
+
+AdaptationTrace::AdaptationTrace(std::size_t descriptor_dim)
+    : descriptor_dim_(descriptor_dim),
+      table_(trace_columns(descriptor_dim), "the adaptation trace") {}
+
+void AdaptationTrace::add(int trial, const TrialRecord& record) {
+  const adapt::Proposal& p = record.trial.proposal;
+  const adapt::Trial& t = record.trial;
+  io::CsvRow row;
+  row.add(trial).add(p.entry_index).add(p.cell_index).add(p.prior).add(p.mean).add(p.stddev);
+  row.add(p.ucb).add(record.measured).add(t.observed).add(t.best_observed).add(t.max_mean);
+  row.add(t.stop_threshold).add(t.stop_met);
+  for (std::size_t i = 0; i < descriptor_dim_; ++i) {
+    if (i < record.behaviour.size()) {
+      row.add(record.behaviour[i]);
+    } else {
+      row.add("nan");
+    }
+  }
+  table_.write(row);
+}
+
 }  // namespace ite::run

@@ -15,6 +15,7 @@
 #include "ite/adapt/adapter.hpp"
 #include "ite/adapt/repertoire.hpp"
 #include "ite/core/rng.hpp"
+#include "ite/io/csv.hpp"
 #include "ite/qd/evaluator.hpp"
 #include "ite/run/robot.hpp"
 
@@ -97,6 +98,25 @@ struct AdaptationRun {
 ///         finite: std::invalid_argument), after the trials before it were passed to `on_trial`
 AdaptationRun run_adaptation(adapt::Adapter& adapter, const TrialFn& trial,
                              const AdaptationOptions& options = {});
+
+/// The trace of an adaptation as a CSV table, one row per trial (what `ite adapt --trace`
+/// writes): trial, entry, cell, prior, predicted_mean, predicted_stddev, ucb, measured,
+/// observed, best, max_mean, stop_threshold, stop_met, then the measured descriptor d0..dK-1
+/// ("nan" where the trial gave none). Predictions a method does not make are "nan".
+class AdaptationTrace {
+ public:
+  explicit AdaptationTrace(std::size_t descriptor_dim);
+
+  /// appends trial number `trial` (1-based)
+  void add(int trial, const TrialRecord& record);
+
+  /// @returns the header and the rows so far
+  [[nodiscard]] const std::string& csv() const { return table_.text(); }
+
+ private:
+  std::size_t descriptor_dim_;
+  io::CsvWriter table_;
+};
 
 /// The trial of a robot's evaluator (one evaluator, made now, used on the caller's thread): its
 /// `evaluate(proposal.genome)`. The robot must outlive the function (and its copies).

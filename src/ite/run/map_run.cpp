@@ -12,6 +12,7 @@
 #include <toml++/toml.h>
 
 #include "ite/core/atomic_file.hpp"
+#include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
 #include "ite/core/file_lock.hpp"
 #include "ite/core/parallel.hpp"
@@ -21,16 +22,19 @@ namespace ite::run {
 
 namespace {
 
-constexpr const char* kStatsHeader =
-    "generation,evaluations,batch_size,invalid,new,improved,elites,coverage,best,mean,qd_score,"
-    "elapsed_s,cpu_s\n";
+const std::vector<std::string> kStatsColumns{
+    "generation", "evaluations", "batch_size", "invalid",  "new",       "improved", "elites",
+    "coverage",   "best",        "mean",       "qd_score", "elapsed_s", "cpu_s"};
 
 std::string stats_row(const qd::GenerationStats& g, double elapsed_s, double cpu_s) {
-  return fmt::format("{},{},{},{},{},{},{},{:.6f},{:.6f},{:.6f},{:.4f},{:.3f},{:.3f}\n",
-                     g.generation, g.num_evaluations, g.batch_size, g.num_invalid, g.num_new,
-                     g.num_improved, g.archive.num_elites, g.archive.coverage,
-                     g.archive.best_fitness, g.archive.mean_fitness, g.archive.qd_score, elapsed_s,
-                     cpu_s);
+  io::CsvRow row;
+  row.add(g.generation).add(g.num_evaluations).add(g.batch_size).add(g.num_invalid);
+  row.add(g.num_new).add(g.num_improved).add(g.archive.num_elites);
+  row.fixed(g.archive.coverage, 6).fixed(g.archive.best_fitness, 6);
+  row.fixed(g.archive.mean_fitness, 6).fixed(g.archive.qd_score, 4);
+  row.fixed(elapsed_s, 3).fixed(cpu_s, 3);
+  ITE_CHECK(row.size() == kStatsColumns.size(), "stats_row: a row of the stats.csv's width");
+  return row.text();
 }
 
 /// CPU time (user + system, all threads) of this process so far, s
@@ -169,7 +173,7 @@ struct MapRun::Impl {
 
   /// stats.csv, then the map (whose payload names the evaluations), both atomically
   void save(const qd::MapElitesState& state) const {
-    std::string csv = kStatsHeader;
+    std::string csv = io::csv_record(kStatsColumns);
     for (const auto& r : rows) {
       csv += r;
     }

@@ -13,6 +13,7 @@
 #include "ite/core/error.hpp"
 #include "ite/core/genome_text.hpp"
 #include "ite/core/version.hpp"
+#include "ite/io/csv.hpp"
 #include "ite/robots/arm/adaptation.hpp"
 #include "ite/robots/arm/evaluator.hpp"
 
@@ -286,7 +287,11 @@ struct ArmSession {
   int trials{0};
   std::vector<DamageCondition> conditions;
   Point target{kDefaultTarget};
-  std::string csv;  ///< the trace so far
+  /// the trace so far
+  io::CsvWriter trace{{"damage", "trial", "entry", "cell", "prior", "predicted_mean",
+                       "predicted_stddev", "ucb", "x_m", "y_m", "distance_m", "best_distance_m",
+                       "stop_met", "target_x_m", "target_y_m"},
+                      "the arm's adaptation trace"};
 };
 
 void log(const ArmSession& s, const std::string& line) {
@@ -335,9 +340,6 @@ ArmSession arm_session(const run::AdaptationRequest& r) {
   }
   s.target = r.target.empty() ? kDefaultTarget : parse_target(r.target);
   check_reachable(s.target);
-  s.csv =
-      "damage,trial,entry,cell,prior,predicted_mean,predicted_stddev,ucb,x_m,y_m,distance_m,"
-      "best_distance_m,stop_met,target_x_m,target_y_m\n";
   return s;
 }
 
@@ -352,12 +354,13 @@ void on_arm_trial(ArmSession& s, const Damage& damage, const run::TrialRecord& r
                      std::isfinite(p.stddev) ? fmt::format("{:.4f}", p.stddev) : "-",
                      -r.measured, -t.best_observed, t.best_observed, stopped ? ">=" : "<",
                      kSuccessDistanceM, stopped ? "  -> stop" : ""));
-  s.csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", damage.to_string(), k,
-                       p.entry_index, p.cell_index, p.prior, p.mean, p.stddev, p.ucb,
-                       r.behaviour[0], r.behaviour[1], -r.measured, -t.best_observed,
-                       stopped ? 1 : 0, s.target.x_m, s.target.y_m);
+  io::CsvRow row;
+  row.add(damage.to_string()).add(k).add(p.entry_index).add(p.cell_index).add(p.prior);
+  row.add(p.mean).add(p.stddev).add(p.ucb).add(r.behaviour[0]).add(r.behaviour[1]);
+  row.add(-r.measured).add(-t.best_observed).add(stopped).add(s.target.x_m).add(s.target.y_m);
+  s.trace.write(row);
   if (!s.request->trace.empty()) {
-    write_file_atomically(s.request->trace, s.csv);
+    write_file_atomically(s.request->trace, s.trace.text());
   }
 }
 

@@ -14,6 +14,7 @@
 #include "ite/core/error.hpp"
 #include "ite/core/parallel.hpp"
 #include "ite/core/version.hpp"
+#include "ite/io/csv.hpp"
 #include "ite/qd/cvt.hpp"
 #include "ite/qd/emitter_config.hpp"
 #include "ite/qd/grid.hpp"
@@ -194,20 +195,24 @@ namespace {
 
 /// The telemetry of one trial as CSV, one row per physics step.
 std::string telemetry_csv(const Telemetry& t) {
-  std::string out = "time_s,x_m,y_m,z_m,qw,qx,qy,qz,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s";
+  std::vector<std::string> columns{"time_s", "x_m",    "y_m",      "z_m",      "qw",
+                                   "qx",     "qy",     "qz",       "vx_m_s",   "vy_m_s",
+                                   "vz_m_s", "wx_rad_s", "wy_rad_s", "wz_rad_s"};
   for (int leg = 0; leg < kNumLegs; ++leg) {
-    out += fmt::format(",contact{}", leg);
+    columns.push_back(fmt::format("contact{}", leg));
   }
   for (int leg = 0; leg < kNumLegs; ++leg) {
-    out += fmt::format(",fx{0}_n,fy{0}_n,fz{0}_n", leg);
+    for (const char* axis : {"x", "y", "z"}) {
+      columns.push_back(fmt::format("f{}{}_n", axis, leg));
+    }
   }
   for (int j = 0; j < kNumJoints; ++j) {
-    out += fmt::format(",angle{}_rad", j);
+    columns.push_back(fmt::format("angle{}_rad", j));
   }
   for (int j = 0; j < kNumJoints; ++j) {
-    out += fmt::format(",torque{}_nm", j);
+    columns.push_back(fmt::format("torque{}_nm", j));
   }
-  out += "\n";
+  io::CsvWriter table(std::move(columns), "the telemetry of ite eval");
   for (std::size_t k = 0; k < t.time_s.size(); ++k) {
     const Eigen::Vector3d& p = t.base_position_m[k];
     const Eigen::Quaterniond& q = t.base_orientation[k];
@@ -215,24 +220,20 @@ std::string telemetry_csv(const Telemetry& t) {
     const Eigen::Vector3d& w = t.base_angular_velocity_rad_s[k];
     // full precision (the shortest text that reads back as the same double), so that traces
     // can be compared where departures start (1e-9 m and below)
-    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                       t.time_s[k], p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z(), v.x(), v.y(),
-                       v.z(), w.x(), w.y(), w.z());
-    for (bool c : t.foot_contact[k]) {
-      out += c ? ",1" : ",0";
+    io::CsvRow row;
+    row.add(t.time_s[k]).add(p.x()).add(p.y()).add(p.z());
+    row.add(q.w()).add(q.x()).add(q.y()).add(q.z());
+    row.add(v.x()).add(v.y()).add(v.z()).add(w.x()).add(w.y()).add(w.z());
+    for (const bool c : t.foot_contact[k]) {
+      row.add(c);
     }
     for (const Eigen::Vector3d& f : t.foot_force_n[k]) {
-      out += fmt::format(",{},{},{}", f.x(), f.y(), f.z());
+      row.add(f.x()).add(f.y()).add(f.z());
     }
-    for (double a : t.joint_angle_rad[k]) {
-      out += fmt::format(",{}", a);
-    }
-    for (double tq : t.joint_torque_nm[k]) {
-      out += fmt::format(",{}", tq);
-    }
-    out += "\n";
+    row.add_all(t.joint_angle_rad[k]).add_all(t.joint_torque_nm[k]);
+    table.write(row);
   }
-  return out;
+  return table.text();
 }
 
 const char* status_name(TrialResult::Status s) {
