@@ -36,16 +36,25 @@ endif()
 message(STATUS "ite: Python module for ${Python3_EXECUTABLE} (${Python3_VERSION}), "
                "pybind11 ${pybind11_VERSION}")
 
-# the library's static archives go into a shared object
-set_target_properties(ite_core ite_qd ite_gp ite_io ite_adapt ite_run
-                      PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# the library's static archives go into a shared object (the robots and their engines too)
+set(ite_python_libs ite_core ite_qd ite_gp ite_io ite_adapt ite_run ite_robots ite_arm)
+foreach(lib ite_hexapod ite_sim ite_mjcf_robot ite_render)
+  if(TARGET ${lib})
+    list(APPEND ite_python_libs ${lib})
+  endif()
+endforeach()
+set_target_properties(${ite_python_libs} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 pybind11_add_module(ite_python MODULE NO_EXTRAS
   bindings/module.cpp
   bindings/qd.cpp
-  bindings/adapt.cpp)
+  bindings/adapt.cpp
+  bindings/robots.cpp)
 target_link_libraries(ite_python PRIVATE ite::core ite::qd ite::gp ite::io ite::adapt ite::run
-                      ite_warnings)
+                      ite::robots $<$<TARGET_EXISTS:ite_hexapod>:ite::hexapod> ite_warnings)
+# the hexapod's observation model (run_adaptation(noise="paper")) when the build has it
+target_compile_definitions(ite_python PRIVATE
+                           $<$<TARGET_EXISTS:ite_hexapod>:ITE_PY_WITH_HEXAPOD=1>)
 target_include_directories(ite_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(ite_python PROPERTIES
   OUTPUT_NAME _ite
@@ -95,7 +104,7 @@ if(ITE_BUILD_TESTS)
     "ITE_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
     "ITE_PY_REFERENCE=$<TARGET_FILE:ite_py_reference>"
     "ITE_CLI=$<$<TARGET_EXISTS:ite>:$<TARGET_FILE:ite>>")
-  foreach(name map map_elites adapt errors plot examples)
+  foreach(name map map_elites adapt errors robots map_run plot examples)
     add_test(NAME python.${name}
              COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
                      --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest-${name}

@@ -1,6 +1,7 @@
 // ite._ite: the adapters (M-BOA and the paper's baselines) with propose/observe.
 
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -20,6 +21,9 @@
 #include "ite/core/error.hpp"
 #include "ite/core/rng.hpp"
 #include "ite/run/adaptation.hpp"
+#ifdef ITE_PY_WITH_HEXAPOD
+#include "ite/robots/hexapod/noise.hpp"
+#endif
 
 namespace ite::python {
 
@@ -353,6 +357,56 @@ elites; stops once the best observation reaches stop_ratio x the best predicted 
       },
       py::arg("adapter"), py::arg("trial"), py::arg("max_trials"), py::arg("on_trial"),
       "run::run_adaptation on a Python trial(genome) -> float; max_trials: in all, 0 = budget.");
+
+  // ite.run_adaptation on a robot of the library: its adaptation trial (run::robot_trial) and
+  // the observation model of ite adapt, all in C++; the GIL only for on_trial
+  m.def(
+      "_run_adaptation_robot",
+      [](Adapter& a, const Robot& robot, int max_trials, const std::string& noise,
+         std::uint64_t seed, const py::function& on_trial) {
+        const std::string model = noise.empty() ? robot.get().adaptation_settings().default_noise
+                                                : noise;
+        run::AdaptationOptions options;
+        options.max_trials = max_trials;
+        Rng noise_rng = Rng::derive(seed, 2);  // ite adapt's stream of the noise
+        if (model == "paper") {
+#ifdef ITE_PY_WITH_HEXAPOD
+          options.noise = [&noise_rng](double measured) {
+            return robots::hexapod::paper_noise(measured, noise_rng);
+          };
+#else
+          throw ConfigError("noise = 'paper': this ite was built without the hexapod (ODE)");
+#endif
+        } else if (model != "none") {
+          throw ConfigError("noise = '" + model + "', expected 'paper' or 'none'");
+        }
+        std::atomic<bool> stop{false};
+        options.stop = &stop;
+        std::optional<py::error_already_set> pending;
+        options.on_trial = [&](const run::TrialRecord& r, const adapt::Adapter&) {
+          const py::gil_scoped_acquire gil;
+          try {
+            on_trial(adapt::Proposal(r.trial.proposal), r.trial.observed, r.measured, r.valid);
+            if (PyErr_CheckSignals() != 0) {  // Ctrl-C: after this trial
+              throw py::error_already_set();
+            }
+          } catch (py::error_already_set& e) {
+            pending.emplace(std::move(e));
+            stop = true;
+          }
+        };
+        {
+          const py::gil_scoped_release release;
+          (void)run::run_adaptation(a.get(), run::robot_trial(robot.get()), options);
+        }
+        if (pending) {
+          throw std::move(*pending);
+        }
+      },
+      py::arg("adapter"), py::arg("robot"), py::arg("max_trials"), py::arg("noise"),
+      py::arg("seed"), py::arg("on_trial"),
+      "run::run_adaptation on an ite.Robot's trial; noise '' (the robot's default), 'paper' or "
+      "'none', its stream Rng::derive(seed, 2) as in ite adapt.");
 }
 
 }  // namespace ite::python

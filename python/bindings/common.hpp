@@ -13,8 +13,11 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "ite/core/parallel.hpp"
 #include "ite/io/map_io.hpp"
 #include "ite/qd/archive.hpp"
+#include "ite/qd/evaluator.hpp"
+#include "ite/run/robot.hpp"
 
 namespace ite::python {
 
@@ -73,6 +76,31 @@ class Map {
   py::array evaluation_indices_;
 };
 
+/// A robot of the library on the Python side (`ite.Robot`): `robots::make_robot(spec)` and a
+/// pool of its evaluators, one per thread, kept between calls of `evaluate` (rebuilt when the
+/// number of threads changes).
+class Robot {
+ public:
+  explicit Robot(run::RobotSpec spec);
+
+  [[nodiscard]] const run::Robot& get() const { return *robot_; }
+  [[nodiscard]] const run::RobotSpec& spec() const { return spec_; }
+
+  /// Evaluates the rows of `genomes` (n, genome_dim) on `threads` threads (0: all cores),
+  /// without the GIL; results do not depend on the number of threads.
+  /// @returns (fitness (n,), descriptors (n, descriptor_dim), valid (n,) bool, reasons: a list
+  ///          of n str); NaN fitness and descriptor where not valid
+  /// @throws py::value_error on a wrong shape; ValueError "Robot.evaluate: genomes[i]: MESSAGE"
+  ///         with the evaluator's message for the first bad row (a value outside [0, 1], NaN)
+  [[nodiscard]] py::tuple evaluate(const DoubleArray& genomes, int threads);
+
+ private:
+  run::RobotSpec spec_;
+  std::unique_ptr<run::Robot> robot_;
+  std::unique_ptr<WorkerPool<qd::Evaluator>> pool_;
+  int pool_threads_{-1};
+};
+
 /// @returns the cell space of a Python `ite.Grid` or `ite.Cvt`
 /// @throws py::type_error for anything else
 qd::CellSpace cell_space_of(const py::handle& cells);
@@ -106,5 +134,6 @@ void bind_errors(py::module_& m);
 void bind_cells_and_maps(py::module_& m);
 void bind_qd(py::module_& m);
 void bind_adapt(py::module_& m);
+void bind_robots(py::module_& m);
 
 }  // namespace ite::python

@@ -653,11 +653,13 @@ accessed and returned read-only (copy them to modify): genomes (n, genome_dim), 
 
 PYBIND11_MODULE(_ite, m) {
   m.doc() = "ite's C++ library (src/ite) for Python: maps, MAP-Elites ask/tell, M-BOA and the "
-            "baselines. Import the package ite, not this module.";
+            "baselines, the library's robots and map runs. Import the package ite, not this "
+            "module.";
   m.attr("__version__") = std::string(ite::version());
   m.attr("git_revision") = std::string(ite::git_revision());
   ite::python::bind_errors(m);
   ite::python::bind_cells_and_maps(m);
   ite::python::bind_qd(m);
   ite::python::bind_adapt(m);
+  ite::python::bind_robots(m);
 }

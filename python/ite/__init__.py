@@ -7,19 +7,25 @@ The C++ library of ite (src/ite) with numpy arrays in and out (docs/python.md):
 - MAP-Elites ask/tell: ``MapElites(cells, emitter, ...)`` on ``Grid`` or ``Cvt`` cells with
   ``SampledEmitter``, ``PolynomialEmitter``, ``IsoLineEmitter``, ``CmaMeEmitter``,
   ``MultiEmitter`` (and ``Selector`` for curiosity);
+- robots: ``make_robot("hexapod", damage=["missing:3"], ...)`` (the arm, ``"mjcf:FILE.xml"``)
+  and ``robot.evaluate(genomes, threads=...)`` in parallel; ``MapRun.create(dir, robot)`` /
+  ``MapRun.resume(dir)`` and ``run.run(evaluations)`` for checkpointed map runs;
 - adaptation: ``Mboa(map, ...)`` and the baselines ``RandomSearch``, ``BoNoPrior``,
   ``BoParams``, ``PolicyGradient`` with ``propose()`` / ``observe()`` / ``should_stop()``, and
-  ``run_adaptation(adapter, robot)`` for a Python callable ``params -> performance``;
+  ``run_adaptation(adapter, robot)`` on a library robot or a Python callable
+  ``params -> performance``;
 - errors: ``Error``, ``ConfigError`` (a ValueError), ``IoError`` (an OSError), ``SimError``,
   ``NumericalError`` (an ArithmeticError), with the C++ messages; wrong arguments raise
   ValueError;
 - figures: ``ite.plot`` (the scripts of ``ite plot``), imported on first use.
 
-The C++ work (ask, tell, propose, observe, map files, CVT construction) runs without the GIL.
+The C++ work (ask, tell, propose, observe, map files, CVT construction, robot evaluations, map
+runs, adaptation on a library robot) runs without the GIL.
 Objects are not synchronised: use one from one thread at a time.
 """
 
 import math
+from collections import namedtuple
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,6 +47,7 @@ from ._ite import (  # noqa: F401
     IsoLineEmitter,
     Map,
     MapElites,
+    MapRun,
     Mboa,
     MultiEmitter,
     NumericalError,
@@ -48,20 +55,25 @@ from ._ite import (  # noqa: F401
     PolynomialEmitter,
     Proposal,
     RandomSearch,
+    Robot,
     SampledEmitter,
     Selector,
     SimError,
     __version__,
     _run_adaptation,
+    _run_adaptation_robot,
     git_revision,
+    make_robot,
+    robot_names,
 )
 
 __all__ = [
     "IMPROVED", "NEW", "NOT_ADDED", "Adapter", "AdaptationResult", "BoNoPrior", "BoParams",
     "CmaMeEmitter", "ConfigError", "Cvt", "Emitter", "Error", "Grid", "IoError",
-    "IsoLineEmitter", "Map", "MapElites", "Mboa", "MultiEmitter", "NumericalError",
-    "PolicyGradient", "PolynomialEmitter", "Proposal", "RandomSearch", "SampledEmitter",
-    "Selector", "SimError", "run_adaptation", "plot",
+    "IsoLineEmitter", "Map", "MapElites", "MapRun", "Mboa", "MultiEmitter", "NumericalError",
+    "PolicyGradient", "PolynomialEmitter", "Proposal", "RandomSearch", "Robot",
+    "SampledEmitter", "Selector", "SimError", "Evaluations", "make_robot", "robot_names",
+    "run_adaptation", "plot",
 ]
 
 
@@ -140,6 +152,48 @@ MapElites.history = property(_map_elites_history)
 MapElites.run = _map_elites_run
 
 
+# ---- robots ----
+
+#: What ``Robot.evaluate`` returns: fitness (n,), descriptors (n, descriptor_dim) (NaN where not
+#: valid), valid (n,) bool; ``MapElites.tell(*robot.evaluate(x))`` inserts them.
+Evaluations = namedtuple("Evaluations", "fitness descriptors valid")
+#: ``Robot.evaluate(..., reasons=True)``: also why each row is not valid ('' when it is).
+EvaluationsWithReasons = namedtuple("EvaluationsWithReasons", "fitness descriptors valid reasons")
+
+
+def _robot_evaluate(self, genomes, threads=1, reasons=False):
+    """Evaluates the rows of ``genomes`` (n, genome_dim), genes in [0, 1], on ``threads``
+    threads (0: all cores) without the GIL, as ``ite eval`` does (the robot's trial: its
+    ``variant``). The results do not depend on ``threads``.
+
+    Returns ``Evaluations(fitness, descriptors, valid)`` (NaN fitness and descriptor where not
+    valid), or with ``reasons=True`` also ``reasons``, a list of str. Raises ValueError for a
+    wrong shape and, with the robot's message, for a gene that is NaN or outside [0, 1]."""
+    fitness, descriptors, valid, why = self._evaluate(genomes, threads)
+    if reasons:
+        return EvaluationsWithReasons(fitness, descriptors, valid, why)
+    return Evaluations(fitness, descriptors, valid)
+
+
+Robot.evaluate = _robot_evaluate
+
+
+def _map_run_create(out_dir, robot, threads=0, **spec):
+    """Starts a map run of ``robot`` in ``out_dir`` (created; it must not hold a map) and locks
+    the folder; writes ``out_dir/config.toml``. ``robot``: an ``ite.Robot``, or a robot name
+    with ``make_robot``'s keywords in ``spec`` (``seed=``, ``evaluations=``,
+    ``checkpoint_every=``, ``descriptor=``, ...). ``threads`` builds the cells (a CVT)."""
+    if isinstance(robot, str):
+        robot = make_robot(robot, **spec)
+    elif spec:
+        raise TypeError("MapRun.create: keywords " + ", ".join(sorted(spec)) +
+                        " are make_robot's; give them with a robot name, not an ite.Robot")
+    return MapRun._create(out_dir, robot, threads)
+
+
+MapRun.create = staticmethod(_map_run_create)
+
+
 # ---- adaptation ----
 
 def _adapter_trace(self):
@@ -183,44 +237,79 @@ class AdaptationResult:
         return _records_to_pandas(self.trace)
 
 
-def run_adaptation(adapter, robot, max_trials=None, callback=None):
-    """Adapts with ``adapter`` on a robot given as a Python callable.
+def run_adaptation(adapter, robot, max_trials=None, callback=None, noise=None, seed=1):
+    """Adapts with ``adapter`` on a robot, trial by trial.
 
-    Each trial: ``p = adapter.propose()``, ``value = robot(p.genome)`` (a read-only float64
-    array of the controller's parameters; the physical-robot case), ``adapter.observe(value)``,
-    then ``callback(trial, p, value)`` when given (``trial`` counts from 1). The loop ends when
+    ``robot`` is either a robot of the library (``ite.make_robot(..., variant="adaptation")``,
+    e.g. the damaged hexapod): each trial runs its evaluator in C++, the observation model
+    ``noise`` ("paper": the 2015 experiments' N(0.95, 0.1^2) factor; "none"; None: the robot's
+    default, as ``ite adapt``) draws from ``Rng::derive(seed, 2)`` as ``ite adapt --seed``; an
+    invalid trial (the robot fell) is observed as 0. Or any Python callable ``params ->
+    performance`` (the physical-robot case): ``value = robot(p.genome)`` (a read-only float64
+    array), observed as it is (``noise`` and ``seed`` do not apply).
+
+    Each trial: ``p = adapter.propose()``, the trial, ``adapter.observe(value)``, then
+    ``callback(trial, p, value)`` when given (``trial`` counts from 1). The loop ends when
     ``adapter.should_stop()`` (its stop rule or budget) or after ``max_trials`` trials.
 
-    Returns an AdaptationResult (the trace as a numpy record array, ``.to_pandas()``).
-    Raises ValueError when the robot returns a value that is not a finite number.
+    Returns an AdaptationResult (the trace as a numpy record array, with ``measured`` and
+    ``valid`` columns; ``.to_pandas()``). Raises ValueError when a callable returns a value that
+    is not a finite number.
     """
     if max_trials is not None and max_trials < 1:
         raise ValueError(f"run_adaptation: max_trials = {max_trials}, expected >= 1 or None")
+    cap = 0 if max_trials is None else adapter.num_trials + max_trials
+    first = adapter.num_trials
+    measured = []
+    valid = []
     trials = 0
 
-    def trial(genome):
-        raw = robot(genome)
-        try:
-            value = float(raw)
-        except (TypeError, ValueError):
-            raise ValueError(f"run_adaptation: the robot returned {raw!r} for trial "
-                             f"{trials + 1}, expected a number") from None
-        if not math.isfinite(value):
-            raise ValueError(f"run_adaptation: the robot returned {value!r} for trial "
-                             f"{trials + 1}, expected a finite number")
-        return value
+    if isinstance(robot, Robot):
+        def on_robot_trial(p, value, raw, ok):
+            nonlocal trials
+            trials += 1
+            measured.append(raw)
+            valid.append(ok)
+            if callback is not None:
+                callback(trials, p, value)
 
-    def on_trial(p, value):
-        nonlocal trials
-        trials += 1
-        if callback is not None:
-            callback(trials, p, value)
+        # the one adaptation loop of the library (run::run_adaptation) on the robot's trial
+        _run_adaptation_robot(adapter, robot, cap, "" if noise is None else noise, seed,
+                              on_robot_trial)
+    else:
+        if noise is not None:
+            raise ValueError("run_adaptation: noise is for a robot of the library (an "
+                             "ite.Robot); a callable's value is observed as it is")
 
-    # the one adaptation loop of the library (run::run_adaptation); max_trials in all
-    _run_adaptation(adapter, trial, 0 if max_trials is None
-                    else adapter.num_trials + max_trials, on_trial)
+        def trial(genome):
+            raw = robot(genome)
+            try:
+                value = float(raw)
+            except (TypeError, ValueError):
+                raise ValueError(f"run_adaptation: the robot returned {raw!r} for trial "
+                                 f"{trials + 1}, expected a number") from None
+            if not math.isfinite(value):
+                raise ValueError(f"run_adaptation: the robot returned {value!r} for trial "
+                                 f"{trials + 1}, expected a finite number")
+            return value
+
+        def on_trial(p, value):
+            nonlocal trials
+            trials += 1
+            measured.append(value)
+            valid.append(True)
+            if callback is not None:
+                callback(trials, p, value)
+
+        # the one adaptation loop of the library (run::run_adaptation); max_trials in all
+        _run_adaptation(adapter, trial, cap, on_trial)
     reason = adapter.stop_reason if adapter.should_stop() else "max_trials"
-    return AdaptationResult(adapter.trace, adapter.best_trial_index, reason)
+    columns = adapter._trace_columns()
+    # this call's trials (a restored adapter's earlier ones have no measurement here: NaN)
+    n = len(columns["trial"])
+    columns["measured"] = np.concatenate([np.full(first, np.nan), np.asarray(measured, float)])[:n]
+    columns["valid"] = np.concatenate([np.ones(first, bool), np.asarray(valid, bool)])[:n]
+    return AdaptationResult(_records(columns), adapter.best_trial_index, reason)
 
 
 def __getattr__(name):
