@@ -97,3 +97,67 @@ def test_robot_returning_nan_raises(hexapod_map):
         ite.run_adaptation(ite.Mboa(hexapod_map), lambda x: float("nan"))
     with pytest.raises(ValueError, match="expected a number"):
         ite.run_adaptation(ite.Mboa(hexapod_map), lambda x: "fast")
+
+
+def _cli_adapt(cli, tmp_path, *flags):
+    """`ite adapt --json --trace` on the damaged hexapod: (the JSON outcome, the trace rows)."""
+    import csv
+    import os
+    import subprocess
+
+    from conftest import HEXAPOD_MAP
+
+    trace = tmp_path / f"trace_{os.getpid()}.csv"
+    r = subprocess.run([cli, "adapt", "--json", "--quiet", "--map", HEXAPOD_MAP, "--damage",
+                        "missing:3", "--trace", str(trace)] + list(flags),
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    with open(trace) as f:
+        return json.loads(r.stdout), list(csv.DictReader(f))
+
+
+@pytest.mark.parametrize("method, flags", [
+    ("ite", ["--seed", "5"]),                                   # the paper's noise (default)
+    ("random", ["--method", "random", "--seed", "7", "--trials", "5"]),
+    ("ite", ["--seed", "2", "--noise", "none", "--trials", "6"]),
+])
+def test_library_robot_equals_ite_adapt(method, flags, hexapod_map, cli, tmp_path):
+    robot = ite.make_robot("hexapod", damage=["missing:3"], variant="adaptation")
+    seed = int(flags[flags.index("--seed") + 1])
+    trials = int(flags[flags.index("--trials") + 1]) if "--trials" in flags else 20
+    noise = flags[flags.index("--noise") + 1] if "--noise" in flags else None
+    adapter = (ite.Mboa(hexapod_map, max_trials=trials) if method == "ite"
+               else ite.RandomSearch(hexapod_map, max_trials=trials, seed=seed))
+    seen = []
+    result = ite.run_adaptation(adapter, robot, noise=noise, seed=seed,
+                                callback=lambda k, p, v: seen.append(k))
+    expected, rows = _cli_adapt(cli, tmp_path, *flags)
+    assert result.num_trials == expected["trials"] == len(rows) == len(seen)
+    assert (result.stop_reason == "criterion_met") == expected["stopped"]
+    assert result.best_value == expected["best_performance"]
+    assert result.best_trial_index + 1 == expected["best_trial"]
+    np.testing.assert_array_equal(result.best_params, expected["best_params"])
+    t = result.trace
+    for k, row in enumerate(rows):
+        assert t.entry_index[k] == int(row["entry"]), k
+        assert t.measured[k] == float(row["measured"]), k
+        assert t.observed[k] == float(row["observed"]), k
+        np.testing.assert_equal(t["mean"][k], float(row["predicted_mean"]))  # NaN: random
+    assert t.valid.all()
+    if noise is None:  # the paper's noise: what was observed is not what was measured
+        assert (t.measured != t.observed).any()
+    else:
+        np.testing.assert_array_equal(t.measured, t.observed)
+
+
+def test_library_robot_errors(hexapod_map):
+    robot = ite.make_robot("hexapod", damage="missing:3", variant="adaptation")
+    with pytest.raises(ite.ConfigError, match="noise = 'loud', expected 'paper' or 'none'"):
+        ite.run_adaptation(ite.Mboa(hexapod_map), robot, noise="loud")
+    with pytest.raises(ValueError, match="noise is for a robot of the library"):
+        ite.run_adaptation(ite.Mboa(hexapod_map), lambda x: 0.0, noise="paper")
+    # one trial at a time: max_trials caps the loop, and the trace says what was measured
+    result = ite.run_adaptation(ite.Mboa(hexapod_map), robot, max_trials=2, noise="none")
+    assert result.num_trials == 2 and result.stop_reason == "max_trials"
+    ev = robot.evaluate(result.trace.genome)
+    np.testing.assert_array_equal(result.trace.measured, np.where(ev.valid, ev.fitness, 0.0))

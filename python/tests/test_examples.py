@@ -15,6 +15,7 @@ EXAMPLES = os.path.join(SOURCE_DIR, "examples", "python")
     ("hexapod_map.py", ["hexapod_map.png", "hexapod_map_legs01.png"]),
     ("rastrigin_cvt.py", ["rastrigin_map.npz"]),
     ("mboa_robot.py", ["trace.csv"]),
+    ("mboa_hexapod.py", ["trace.csv"]),
 ])
 def test_example_runs(name, outputs, tmp_path):
     start = time.monotonic()
