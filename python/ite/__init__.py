@@ -210,7 +210,7 @@ Adapter.trace = property(_adapter_trace)
 class AdaptationResult:
     """What ``run_adaptation`` returns."""
 
-    trace: np.recarray       #: one record per trial (see ``Adapter.trace``)
+    trace: np.recarray       #: one record per trial (``Adapter.trace``'s, with measured, valid)
     best_trial_index: int    #: 0-based row of ``trace`` with the best observation
     stop_reason: str         #: 'criterion_met', 'budget_exhausted' or 'max_trials' (this loop's cap)
 
