@@ -57,7 +57,7 @@ void evaluate_arm(const std::vector<double>& g, ite::qd::Evaluation& out) {
 
 struct Result {
   double seconds{0.0};
-  std::size_t elites{0};
+  std::int64_t elites{0};
   double qd_score{0.0};
   double coverage{0.0};
 };
@@ -105,7 +105,7 @@ int main(int argc, char** argv) {
   std::sort(times.begin(), times.end());
   std::printf("C++ median of %d: %.3f s for %llu evaluations\n", reps, times[times.size() / 2],
               static_cast<unsigned long long>(evaluations));
-  std::printf("archive: %zu elites, coverage %.4f, qd_score %.6f\n", r.elites, r.coverage,
-              r.qd_score);
+  std::printf("archive: %lld elites, coverage %.4f, qd_score %.6f\n",
+              static_cast<long long>(r.elites), r.coverage, r.qd_score);
   return 0;
 }
