@@ -9,7 +9,6 @@
 #include <iterator>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <unistd.h>
@@ -51,10 +50,24 @@ std::string probe(const fs::path& p) {
   return out;
 }
 
+/// the text just before `suffix` in `out` made of `chars` (std::regex is avoided: GCC 12 warns
+/// falsely inside it under -O1 + ASan), or empty
+std::string token_before(const std::string& out, const std::string& suffix,
+                         const std::string& chars) {
+  const std::size_t end = out.find(suffix);
+  if (end == std::string::npos) {
+    return "";
+  }
+  std::size_t begin = end;
+  while (begin > 0 && chars.find(out[begin - 1]) != std::string::npos) {
+    --begin;
+  }
+  return out.substr(begin, end - begin);
+}
+
 int printed_frames(const std::string& out) {
-  std::smatch m;
-  const std::regex re("([0-9]+) frames ->");
-  return std::regex_search(out, m, re) ? std::stoi(m[1]) : -1;
+  const std::string n = token_before(out, " frames ->", "0123456789");
+  return n.empty() ? -1 : std::stoi(n);
 }
 
 TEST(RenderCliTest, ShortMp4ClipOfTheReferenceGait) {
@@ -134,9 +147,12 @@ TEST(RenderCliTest, OwnMjcfRobotRendersTheTrialItIsEvaluatedOn) {
   const CliRun eval = run_cli("eval " + robot + " --damage missing:fl_thigh --params \""
                               + params + "\"");
   ASSERT_EQ(eval.exit_code, 0) << eval.err;
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(r.out, m, std::regex("the trial: (-?[0-9.]+) m"))) << r.out;
-  const std::string shown = m[1];
+  const std::size_t at = r.out.find("the trial: ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  const std::string rest = r.out.substr(at + 11);
+  const std::string shown = rest.substr(0, rest.find_first_not_of("-0123456789."));
+  ASSERT_FALSE(shown.empty()) << r.out;
+  ASSERT_EQ(rest.compare(shown.size(), 2, " m"), 0) << r.out;
   EXPECT_THAT(eval.out, HasSubstr(shown)) << "render: " << r.out << "eval: " << eval.out;
   // flags of the hexapod's trial are refused by name
   const CliRun bad = run_cli("render " + robot + " --reference --variant map --out "

@@ -1,11 +1,11 @@
 // The map reader checks the format's invariants even when the payload's CRC is consistent (a
 // buggy writer, a hand edit): issue 17, items 6 and 7.
 #include <cmath>
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -142,6 +142,23 @@ TEST(MapInvariantsTest, AnEvaluationIndexBeyondTheMapsEvaluationsIsRefused) {
 }
 
 /// replaces the uncompressed payload of the map in `dir` by `raw`, with a consistent header
+/// `header` with the value of every line "KEY = ..." replaced by `value` (TOML keys at the
+/// start of a line; std::regex is avoided: GCC 12 warns falsely inside it under -O1 + ASan)
+std::string with_value(std::string header, const std::string& key, const std::string& value) {
+  std::size_t at = 0;
+  bool found = false;
+  while (at < header.size()) {
+    const std::size_t end = std::min(header.find('\n', at), header.size());
+    if (header.compare(at, key.size() + 3, key + " = ") == 0) {
+      header.replace(at, end - at, key + " = " + value);
+      found = true;
+    }
+    at = std::min(header.find('\n', at), header.size()) + 1;
+  }
+  EXPECT_TRUE(found) << "no line '" << key << " = ...' in the header";
+  return header;
+}
+
 void rewrite_payload(const std::filesystem::path& dir, const std::string& raw) {
   uLongf packed_size = compressBound(static_cast<uLong>(raw.size()));
   std::string packed(packed_size, '\0');
@@ -154,12 +171,9 @@ void rewrite_payload(const std::filesystem::path& dir, const std::string& raw) {
       crc32(0L, reinterpret_cast<const Bytef*>(raw.data()), static_cast<uInt>(raw.size())));
   spit(dir / payload_name(dir), packed);
   std::string header = slurp(dir / "map.toml");
-  header = std::regex_replace(header, std::regex("bytes = [0-9]+"),
-                              fmt::format("bytes = {}", packed.size()));
-  header = std::regex_replace(header, std::regex("uncompressed_bytes = [0-9]+"),
-                              fmt::format("uncompressed_bytes = {}", raw.size()));
-  header = std::regex_replace(header, std::regex("crc32 = '[0-9a-f]+'"),
-                              fmt::format("crc32 = '{:08x}'", crc));
+  header = with_value(header, "bytes", std::to_string(packed.size()));
+  header = with_value(header, "uncompressed_bytes", std::to_string(raw.size()));
+  header = with_value(header, "crc32", fmt::format("'{:08x}'", crc));
   spit(dir / "map.toml", header);
 }
 
@@ -195,8 +209,7 @@ TEST(MapInvariantsTest, CentroidsInAGridMapAreRefused) {
 TEST(MapInvariantsTest, UncompressedBytesAreBoundedByTheHeadersCounts) {
   const auto dir = written("huge", small_map());
   std::string header = slurp(dir / "map.toml");
-  header = std::regex_replace(header, std::regex("uncompressed_bytes = [0-9]+"),
-                              "uncompressed_bytes = 1099511627776");
+  header = with_value(header, "uncompressed_bytes", "1099511627776");
   spit(dir / "map.toml", header);
   // before: std::bad_alloc (a terabyte reserved for the inflated payload)
   EXPECT_THAT([&] { (void)read_map(dir); },
@@ -209,9 +222,9 @@ TEST(MapInvariantsTest, AClaimOfManyElitesInATinyPayloadIsRefusedBeforeInflating
   const auto dir = written("many", small_map());
   std::string header = slurp(dir / "map.toml");
   // 2^32 elites of 9 values: consistent counts, but no 1.7 kB payload inflates to 309 GB
-  header = std::regex_replace(header, std::regex("elites = 3"), "elites = 4294967296");
-  header = std::regex_replace(header, std::regex("uncompressed_bytes = [0-9]+"),
-                              "uncompressed_bytes = 309237645352");
+  ASSERT_NE(header.find("\nelites = 3\n"), std::string::npos);
+  header = with_value(header, "elites", "4294967296");
+  header = with_value(header, "uncompressed_bytes", "309237645352");
   spit(dir / "map.toml", header);
   EXPECT_THAT([&] { (void)read_map(dir); },
               ThrowsMessage<IoError>(HasSubstr("zlib compresses at most 1032:1")));
@@ -220,12 +233,11 @@ TEST(MapInvariantsTest, AClaimOfManyElitesInATinyPayloadIsRefusedBeforeInflating
 TEST(MapInvariantsTest, GridSizesOutsideIntsRangeAreRefusedNamingTheField) {
   const auto dir = written("cells", small_map());
   const std::string header = slurp(dir / "map.toml");
-  ASSERT_TRUE(std::regex_search(header, std::regex("cells_per_dim = \\[ 5, 5 \\]")));
+  ASSERT_NE(header.find("\ncells_per_dim = [ 5, 5 ]\n"), std::string::npos);
   // found by fuzz_map_reader: a size beyond int's range was converted (undefined behaviour)
   for (const std::string sizes : {"[ 1.0e15, 5 ]", "[ 2.5, 5 ]", "[ 0, 5 ]", "[ -3, 5 ]"}) {
     spit(dir / "map.toml",
-         std::regex_replace(header, std::regex("cells_per_dim = \\[ 5, 5 \\]"),
-                            "cells_per_dim = " + sizes));
+         with_value(header, "cells_per_dim", sizes));
     EXPECT_THAT([&] { (void)read_map(dir); },
                 ThrowsMessage<IoError>(AllOf(HasSubstr("map.toml"), HasSubstr("cells.cells_per_dim"),
                                              HasSubstr("expected integers in [1, 1048576]"))))

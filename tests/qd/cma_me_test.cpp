@@ -204,7 +204,7 @@ std::unique_ptr<Emitter> make_bandit() {
   children.push_back(std::make_unique<CmaMeEmitter>(cma_me_config(0.2)));
   children.push_back(std::make_unique<CmaMeEmitter>(cma_me_config(0.05)));
   return std::make_unique<MultiEmitter>(
-      MultiEmitterConfig{.allocation = Allocation::kBandit, .num_active = 2},
+      MultiEmitterConfig{.allocation = Allocation::kBandit, .shares = {}, .num_active = 2},
       std::move(children));
 }
 

@@ -116,7 +116,7 @@ TEST(MultiEmitterTest, FixedSharesSplitEachBatchByLargestRemainder) {
 TEST(MultiEmitterTest, TheBanditTriesEveryChildThenFavoursTheOneWhoseOffspringGetIn) {
   Children c = counting(3);
   MultiEmitter bandit(
-      MultiEmitterConfig{.allocation = Allocation::kBandit, .num_active = 1, .exploration = 0.3},
+      MultiEmitterConfig{.allocation = Allocation::kBandit, .shares = {}, .num_active = 1, .exploration = 0.3},
       std::move(c.owned));
   const Archive archive = archive_of_five();
   Rng rng(1);
@@ -153,7 +153,7 @@ TEST(MultiEmitterTest, DeterministicForASeedAndItsStateRoundTrips) {
         .genome_dim = kGenomeDim, .selector = {.kind = ParentSelector::kCuriosity}}));
     children.push_back(std::make_unique<CmaMeEmitter>(CmaMeEmitterConfig{.genome_dim = kGenomeDim}));
     return std::make_unique<MultiEmitter>(
-        MultiEmitterConfig{.allocation = Allocation::kBandit, .num_active = 1},
+        MultiEmitterConfig{.allocation = Allocation::kBandit, .shares = {}, .num_active = 1},
         std::move(children));
   };
   const Archive archive = archive_of_five();
@@ -199,7 +199,7 @@ TEST(MultiEmitterTest, BadConfigurationsAreRejected) {
   EXPECT_THAT(
       [] {
         (void)MultiEmitter(
-            MultiEmitterConfig{.allocation = Allocation::kBandit, .num_active = 3},
+            MultiEmitterConfig{.allocation = Allocation::kBandit, .shares = {}, .num_active = 3},
             counting(2).owned);
       },
       ThrowsMessage<ConfigError>(HasSubstr("num_active = 3")));
