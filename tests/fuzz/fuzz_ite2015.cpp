@@ -1,7 +1,6 @@
 // libFuzzer target: the 2015 text archive importer (io::read_ite2015_text). The first byte
-// picks the cells, the rest is the file: a byte that is a multiple of 8 (e.g. 'h') the hexapod's
-// 15,625-cell grid, any other (e.g. 's') a 64-cell grid of the same six dimensions, bounds and
-// binning. The file's grammar (43 numbers a line: 6 descriptor values, the fitness, 36
+// picks the cells, the rest is the file: 'h' the hexapod's 15,625-cell grid, any other byte
+// (e.g. 's') a 64-cell grid of the same six dimensions, bounds and binning. The file's grammar (43 numbers a line: 6 descriptor values, the fitness, 36
 // parameters) is the same on both; the small grid only makes each input cheap (building the
 // full archive twice, here and in to_archive, dominates an input's time).
 #include <unistd.h>
@@ -41,7 +40,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     ite::io::MapInfo info;
     const ite::io::MapFile map =
-        ite::io::read_ite2015_text(file, data[0] % 8 == 0 ? hexapod : small, 36, info);
+        ite::io::read_ite2015_text(file, data[0] == 'h' ? hexapod : small, 36, info);
     (void)map.to_archive();
   } catch (const ite::Error&) {
     // the documented outcome of a bad archive: ConfigError or IoError naming file and line
