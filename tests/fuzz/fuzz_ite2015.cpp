@@ -1,8 +1,9 @@
 // libFuzzer target: the 2015 text archive importer (io::read_ite2015_text). The first byte
 // picks the cells, the rest is the file: 'h' the hexapod's 15,625-cell grid, any other byte
-// (e.g. 's') a 64-cell grid of the same six dimensions, bounds and binning. The file's grammar (43 numbers a line: 6 descriptor values, the fitness, 36
-// parameters) is the same on both; the small grid only makes each input cheap (building the
-// full archive twice, here and in to_archive, dominates an input's time).
+// (e.g. 's') a 64-cell grid of the same six dimensions, bounds and binning. The file's grammar
+// (43 numbers a line: 6 descriptor values, the fitness, 36 parameters) is the same on both; the
+// small grid only makes an input cheap (building the full archive twice, here and in
+// to_archive, is most of an input's time: about 140 inputs/s against 700).
 #include <unistd.h>
 
 #include <cstddef>
