@@ -115,6 +115,10 @@ qd::ArchiveConfig archive_config(const std::string& insertion_rule, double epsil
 /// @returns the archive statistics as a dict
 py::dict stats_dict(const qd::ArchiveStats& stats);
 
+/// Sets what a map header says about its run (robot, descriptor, damage, emitter, engine,
+/// physics, evaluation) in `d`: `Map.info` and a robot's `info()["map"]` share these keys.
+void put_map_info(py::dict& d, const io::MapInfo& info);
+
 /// @returns "ite VERSION (REVISION)", as maps record it
 std::string code_version();
 

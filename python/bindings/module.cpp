@@ -90,13 +90,8 @@ std::string join(const std::vector<double>& values) {
 py::dict info_dict(const Map& map) {
   const io::MapFile& f = map.file();
   py::dict d;
-  d["robot"] = f.info.robot;
-  d["descriptor"] = f.info.descriptor;
-  d["damage"] = f.info.damage;
-  d["emitter"] = f.info.emitter;
+  put_map_info(d, f.info);
   d["code_version"] = f.info.code_version;
-  d["engine"] = f.info.engine;
-  d["physics"] = f.info.physics;
   d["created_utc"] = f.info.created_utc;
   d["seed"] = f.info.seed;
   d["evaluations"] = f.info.num_evaluations;
@@ -125,7 +120,6 @@ py::dict info_dict(const Map& map) {
   archive["epsilon"] = f.archive_config.epsilon;
   archive["qd_score_offset"] = f.archive_config.qd_score_offset;
   d["archive"] = archive;
-  d["evaluation"] = f.info.evaluation;
   d["checkpoint"] = f.rng_state.has_value();
   return d;
 }
@@ -199,6 +193,16 @@ Map map_from_arrays(const py::handle& cells_obj, const DoubleArray& genomes,
 
 std::string code_version() {
   return "ite " + std::string(version()) + " (" + std::string(git_revision()) + ")";
+}
+
+void put_map_info(py::dict& d, const io::MapInfo& info) {
+  d["robot"] = info.robot;
+  d["descriptor"] = info.descriptor;
+  d["damage"] = info.damage;
+  d["emitter"] = info.emitter;
+  d["engine"] = info.engine;
+  d["physics"] = info.physics;
+  d["evaluation"] = info.evaluation;
 }
 
 py::dict stats_dict(const qd::ArchiveStats& s) {

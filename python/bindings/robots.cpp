@@ -93,17 +93,11 @@ py::object map_header(const run::Robot& robot) {
     return py::none();
   }
   py::dict d;
-  d["robot"] = s.info.robot;
-  d["descriptor"] = s.info.descriptor;
-  d["damage"] = s.info.damage;
-  d["emitter"] = s.info.emitter;
-  d["engine"] = s.info.engine;
-  d["physics"] = s.info.physics;
+  put_map_info(d, s.info);
   d["seed"] = s.map_elites.seed;
   d["batch_size"] = s.map_elites.batch_size;
   d["evaluations"] = s.evaluations;
   d["checkpoint_every"] = s.checkpoint_every;
-  d["evaluation"] = s.info.evaluation;
   return d;
 }
 
