@@ -1,5 +1,6 @@
 #include "ite/core/parallel.hpp"
 
+#include <pthread.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -121,8 +122,20 @@ constexpr bool kUnderAsan = false;
 constexpr bool kUnderAsan = false;
 #endif
 
-/// Leaves this process 16 MB of address space beyond what it uses: a few thread stacks at most.
+/// Makes starting threads fail in this (death-test child) process. Without ASan: 16 MB of
+/// address space beyond what the process uses, so a few thread stacks fit and the rest fail
+/// (the started ones must then be joined). Under ASan, whose shadow memory does not fit under
+/// an address-space limit: a default thread stack larger than the whole 47-bit user address
+/// space, so that every thread start fails (pthread_create: no memory for the stack).
 void leave_room_for_few_threads() {
+  if (kUnderAsan) {
+    pthread_attr_t attr;
+    ::pthread_attr_init(&attr);
+    ::pthread_attr_setstacksize(&attr, std::size_t{1} << 48U);
+    ::pthread_setattr_default_np(&attr);
+    ::pthread_attr_destroy(&attr);
+    return;
+  }
   std::ifstream statm("/proc/self/statm");
   long pages = 0;
   statm >> pages;
@@ -147,9 +160,6 @@ template <typename Start>
 }
 
 TEST(WorkerPoolTest, AThreadThatCannotStartIsAnErrorNotACrashOrAHang) {
-  if (kUnderAsan) {
-    GTEST_SKIP() << "ASan's shadow memory does not fit under an address-space limit";
-  }
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   EXPECT_EXIT(exit_with_start_outcome([] {
                 WorkerPool<int> pool(256, [] { return std::make_unique<int>(0); });
@@ -158,9 +168,6 @@ TEST(WorkerPoolTest, AThreadThatCannotStartIsAnErrorNotACrashOrAHang) {
 }
 
 TEST(ParallelForEachIndexTest, AThreadThatCannotStartIsAnErrorNotACrashOrAHang) {
-  if (kUnderAsan) {
-    GTEST_SKIP() << "ASan's shadow memory does not fit under an address-space limit";
-  }
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   EXPECT_EXIT(exit_with_start_outcome([] {
                 parallel_for_each_index(
