@@ -114,9 +114,11 @@ void expect_resume_after_sigkill_equals_the_uninterrupted_run(const fs::path& co
     execl("/bin/sh", "sh", "-c", ("exec " + cmd).c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
-  // wait for a checkpoint past the first generation, then kill -9 mid-run
+  // wait for a checkpoint past the first generation, then kill -9 mid-run (a deadline of
+  // 2 min, not a count of polls: on a loaded machine the first checkpoint can take over 12 s)
   bool checkpointed = false;
-  for (int i = 0; i < 600 && !checkpointed; ++i) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(2);
+  while (!checkpointed && std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     try {
       checkpointed = ite::io::read_map(killed).info.num_evaluations >= 100;
