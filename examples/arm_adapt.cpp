@@ -1,7 +1,8 @@
 // IT&E's two steps on the planar arm, from the library alone: a map of the intact arm with
 // MAP-Elites (run::MapRun in DIR), then M-BOA adapting the arm with its last joint (5) stuck at
-// 45 degrees until it reaches the default target within 5 cm (run::run_adaptation). No engine.
-//   arm_adapt DIR [EVALUATIONS] [TRIALS]       (defaults 20000 and 30)
+// 45 degrees until it reaches the default target within 5 cm or its trials run out
+// (run::run_adaptation). No engine.
+//   arm_adapt DIR [EVALUATIONS] [TRIALS]       (defaults 60000 and 30)
 #include <cstdint>
 #include <cstdio>
 #include <exception>
@@ -16,7 +17,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: arm_adapt DIR [EVALUATIONS] [TRIALS]\n");
     return 2;
   }
-  const std::uint64_t evaluations = argc > 2 ? std::stoull(argv[2]) : 20000;
+  const std::uint64_t evaluations = argc > 2 ? std::stoull(argv[2]) : 60000;
   const int trials = argc > 3 ? std::stoi(argv[3]) : 30;
   try {
     // step 1: the map of the intact arm (reaching every point it can, with straight joints)

@@ -65,7 +65,11 @@ def test_ask_shapes_counters_and_history():
     assert me.has_outstanding_batch
     f, d, v = toy.toy(x)
     status = me.tell(f, d, valid=v)
-    assert status.shape == (16,) and set(np.unique(status)) <= {ite.NOT_ADDED, ite.NEW}
+    assert status.shape == (16,)
+    assert set(np.unique(status)) <= {ite.NOT_ADDED, ite.NEW, ite.IMPROVED}
+    # into an empty archive: one NEW per cell filled (IMPROVED: a cell that an earlier genome of
+    # the same batch had filled)
+    assert np.count_nonzero(status == ite.NEW) == me.num_elites
     assert np.all(status[~v] == ite.NOT_ADDED)
     assert me.num_evaluations == 16 and me.num_generations == 1
     h = me.history

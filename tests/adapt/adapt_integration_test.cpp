@@ -3,6 +3,7 @@
 // a behaviour within 90 % of the best achievable is found within max_trials trials.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -121,13 +122,20 @@ TEST(AdaptIntegrationTest, MboaAdaptsOnASixDimensionalMapWithALostLeg) {
   EXPECT_GE(mboa.result().best().observed, kSixDimensionalRatio * true_best)
       << "after " << mboa.num_trials() << " trials; true best " << true_best;
 
-  // random search with the same budget does worse on this map (a sanity check of the test)
-  RandomSearch search(repertoire, RandomSearchConfig{.max_trials = mboa.num_trials()}, Rng(1));
-  while (!search.should_stop()) {
-    const Proposal proposal = search.propose();
-    search.observe(truth(proposal.entry_index));
+  // random search with the same budget does worse on this map (a sanity check of the test):
+  // M-BOA's best beats the median best of 101 random searches
+  std::vector<double> random_bests;
+  for (std::uint64_t replicate = 0; replicate < 101; ++replicate) {
+    RandomSearch search(repertoire, RandomSearchConfig{.max_trials = mboa.num_trials()},
+                        Rng::derive(1, replicate));
+    while (!search.should_stop()) {
+      const Proposal proposal = search.propose();
+      search.observe(truth(proposal.entry_index));
+    }
+    random_bests.push_back(search.result().best().observed);
   }
-  EXPECT_LT(search.result().best().observed, mboa.result().best().observed);
+  std::nth_element(random_bests.begin(), random_bests.begin() + 50, random_bests.end());
+  EXPECT_LT(random_bests[50], mboa.result().best().observed);
 }
 
 }  // namespace

@@ -285,6 +285,33 @@ TEST(MapElitesTest, ACheckpointResumesToTheIdenticalArchive) {
   EXPECT_NE(saved.elites, expected.elites);
 }
 
+TEST(MapElitesTest, ACheckpointOfTheLegacyGeneratorResumesWithIt) {
+  // checkpoints written before the xoshiro256++ default hold an mt19937_64 state: a resume
+  // must keep drawing from mt19937_64 (and its polar normals), exactly as the old run would
+  MapElites first = toy_map_elites(small_batches(5));
+  first.run(evaluate_batch, 1000);
+  MapElitesState saved = first.state();
+  Rng legacy(77, Rng::Algorithm::kMt19937_64);
+  saved.rng_state = legacy.state();
+
+  MapElites resumed = toy_map_elites(small_batches(5));
+  resumed.restore_state(saved);
+  EXPECT_EQ(resumed.rng().algorithm(), Rng::Algorithm::kMt19937_64);
+  resumed.run(evaluate_batch, 2000);
+  EXPECT_EQ(resumed.rng().algorithm(), Rng::Algorithm::kMt19937_64);
+  // the same resume again gives the same archive; with the default generator it differs
+  MapElites again = toy_map_elites(small_batches(5));
+  again.restore_state(saved);
+  again.run(evaluate_batch, 2000);
+  EXPECT_EQ(again.state(), resumed.state());
+  MapElites modern = toy_map_elites(small_batches(5));
+  saved.rng_state = Rng(77).state();
+  modern.restore_state(saved);
+  modern.run(evaluate_batch, 2000);
+  EXPECT_EQ(modern.rng().algorithm(), Rng::Algorithm::kXoshiro256pp);
+  EXPECT_NE(modern.state().elites, resumed.state().elites);
+}
+
 TEST(MapElitesTest, AFailedRestoreLeavesTheRunUnchanged) {
   MapElites me = toy_map_elites(small_batches());
   me.run(evaluate_batch, 500);

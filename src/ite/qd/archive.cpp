@@ -99,15 +99,31 @@ AddStatus Archive::add(std::span<const double> genome,
                        double fitness,
                        std::span<const double> descriptor,
                        std::uint64_t evaluation_index) {
+  return offer(genome, fitness, descriptor, evaluation_index).status;
+}
+
+AddOutcome Archive::offer(std::span<const double> genome,
+                          double fitness,
+                          std::span<const double> descriptor,
+                          std::uint64_t evaluation_index) {
   check_genome(genome.size(), "Archive::add");
-  const std::optional<std::int64_t> cell = index_of(descriptor);
-  if (!cell || !std::isfinite(fitness)) {
-    return AddStatus::kNotAdded;
+  AddOutcome out;
+  out.cell_index = index_of(descriptor);
+  if (!out.cell_index) {
+    return out;
   }
-  const auto c = static_cast<std::size_t>(*cell);
+  const std::int64_t cell = *out.cell_index;
+  const auto c = static_cast<std::size_t>(cell);
+  if (filled_[c] != 0) {
+    out.previous_fitness = elites_[c].fitness;
+  }
+  if (!std::isfinite(fitness)) {
+    return out;
+  }
   if (filled_[c] == 0) {
-    store(*cell, genome, fitness, descriptor, evaluation_index);
-    return AddStatus::kNew;
+    store(cell, genome, fitness, descriptor, evaluation_index);
+    out.status = AddStatus::kNew;
+    return out;
   }
   const Elite& current = elites_[c];
   bool replace = false;
@@ -117,14 +133,14 @@ AddStatus Archive::add(std::span<const double> genome,
     replace = true;
   } else if (std::abs(fitness - current.fitness) <= config_.epsilon) {
     // within epsilon: the more central descriptor wins (sferes2's _dist_center comparison)
-    replace = squared_distance_to_centre(*cell, descriptor)
-              < squared_distance_to_centre(*cell, current.descriptor);
+    replace = squared_distance_to_centre(cell, descriptor)
+              < squared_distance_to_centre(cell, current.descriptor);
   }
-  if (!replace) {
-    return AddStatus::kNotAdded;
+  if (replace) {
+    store(cell, genome, fitness, descriptor, evaluation_index);
+    out.status = AddStatus::kImproved;
   }
-  store(*cell, genome, fitness, descriptor, evaluation_index);
-  return AddStatus::kImproved;
+  return out;
 }
 
 void Archive::restore(const Elite& elite) {
@@ -164,13 +180,15 @@ const Elite* Archive::elite(std::int64_t cell_index) const {
 }
 
 std::vector<std::int64_t> Archive::filled_cells() const {
-  std::vector<std::int64_t> cells;
-  cells.reserve(static_cast<std::size_t>(num_elites_));
-  for (std::size_t c = 0; c < filled_.size(); ++c) {
-    if (filled_[c] != 0) {
-      cells.push_back(static_cast<std::int64_t>(c));
-    }
+  // branch-free compaction: every cell index is written, the write position advances only past
+  // filled cells (the last write may land one past the filled count, hence the extra slot)
+  std::vector<std::int64_t> cells(static_cast<std::size_t>(num_elites_) + 1);
+  std::size_t n = 0;
+  for (std::size_t c = 0; c < filled_.size() && n < cells.size(); ++c) {
+    cells[n] = static_cast<std::int64_t>(c);
+    n += filled_[c];
   }
+  cells.resize(static_cast<std::size_t>(num_elites_));
   return cells;
 }
 
@@ -198,26 +216,41 @@ ArchiveStats Archive::stats(bool with_median) const {
   if (num_elites_ == 0) {
     return s;
   }
-  double sum = 0.0;
-  double qd_score = 0.0;
-  double best = -std::numeric_limits<double>::infinity();
-  for (std::size_t c = 0; c < fitness_.size(); ++c) {
-    if (filled_[c] != 0) {
-      const double f = fitness_[c];
-      sum += f;
-      qd_score += f - config_.qd_score_offset;
-      best = std::max(best, f);
+  // four interleaved partial sums over the cells in index order, combined as (0+1)+(2+3): a
+  // fixed order (bit-identical for a restored archive) without one long chain of dependent
+  // additions; the selects keep the loop free of branches
+  constexpr std::size_t kLanes = 4;
+  std::array<double, kLanes> sum{};
+  std::array<double, kLanes> qd{};
+  std::array<double, kLanes> best{};
+  best.fill(-std::numeric_limits<double>::infinity());
+  const std::size_t n = fitness_.size();
+  std::size_t c = 0;
+  for (; c + kLanes <= n; c += kLanes) {
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      const bool filled = filled_[c + l] != 0;
+      const double f = fitness_[c + l];  // 0 when empty
+      sum[l] += f;
+      qd[l] += filled ? f - config_.qd_score_offset : 0.0;
+      best[l] = filled ? std::max(best[l], f) : best[l];
     }
   }
-  s.best_fitness = best;
-  s.mean_fitness = sum / static_cast<double>(num_elites_);
+  for (; c < n; ++c) {
+    const bool filled = filled_[c] != 0;
+    sum[0] += fitness_[c];
+    qd[0] += filled ? fitness_[c] - config_.qd_score_offset : 0.0;
+    best[0] = filled ? std::max(best[0], fitness_[c]) : best[0];
+  }
+  const double qd_score = (qd[0] + qd[1]) + (qd[2] + qd[3]);
+  s.best_fitness = std::max(std::max(best[0], best[1]), std::max(best[2], best[3]));
+  s.mean_fitness = ((sum[0] + sum[1]) + (sum[2] + sum[3])) / static_cast<double>(num_elites_);
   s.qd_score = qd_score;
   if (with_median) {
     std::vector<double> values;
     values.reserve(static_cast<std::size_t>(num_elites_));
-    for (std::size_t c = 0; c < fitness_.size(); ++c) {
-      if (filled_[c] != 0) {
-        values.push_back(fitness_[c]);
+    for (std::size_t k = 0; k < fitness_.size(); ++k) {
+      if (filled_[k] != 0) {
+        values.push_back(fitness_[k]);
       }
     }
     s.median_fitness = median_in_place(values);

@@ -49,6 +49,14 @@ struct ArchiveConfig {
   void validate() const;
 };
 
+/// What `Archive::offer` did with a candidate.
+struct AddOutcome {
+  AddStatus status{AddStatus::kNotAdded};
+  std::optional<std::int64_t> cell_index;  ///< the candidate's cell (nullopt: none)
+  /// the fitness of the cell's elite before the offer (nullopt: the cell was empty or none)
+  std::optional<double> previous_fitness;
+};
+
 /// The best solution found for one cell.
 struct Elite {
   std::vector<double> genome;
@@ -111,6 +119,13 @@ class Archive {
                 std::span<const double> descriptor,
                 std::uint64_t evaluation_index);
 
+  /// `add()`, also returning the candidate's cell and the fitness of the elite it met there
+  /// (one descriptor -> cell conversion for both).
+  AddOutcome offer(std::span<const double> genome,
+                   double fitness,
+                   std::span<const double> descriptor,
+                   std::uint64_t evaluation_index);
+
   /// Puts a saved elite back exactly as it was (map files, checkpoints), overwriting the cell.
   /// @param elite its cell_index must be the cell `index_of(elite.descriptor)` gives
   /// @throws std::invalid_argument when the cell index is out of range or disagrees with the
@@ -142,8 +157,9 @@ class Archive {
   /// @throws std::invalid_argument when the archive is empty
   [[nodiscard]] const Elite& sample_elite(Rng& rng) const;
 
-  /// Coverage, best/mean/median fitness and QD score (see `ArchiveStats`), summed in cell
-  /// order (so a restored archive gives bit-identical values). O(num_cells).
+  /// Coverage, best/mean/median fitness and QD score (see `ArchiveStats`), summed in a fixed
+  /// order of the cells (four interleaved partial sums by cell index, so a restored archive
+  /// gives bit-identical values). O(num_cells).
   /// @param with_median false skips the median (then NaN), which needs a copy and a partial
   ///        sort of all fitness values; MapElites' per-generation rows skip it
   /// @returns the statistics

@@ -98,14 +98,11 @@ std::vector<AddStatus> MapElites::tell(const Batch& batch,
     TellInfo& info = results[i];
     info.valid = true;
     info.fitness = e.fitness;
-    info.cell_index = archive_.index_of(e.descriptor);
-    if (info.cell_index) {
-      if (const Elite* previous = archive_.elite(*info.cell_index)) {
-        info.previous_fitness = previous->fitness;
-      }
-    }
-    statuses[i] =
-        archive_.add(batch.genomes[i], e.fitness, e.descriptor, batch.first_evaluation_index + i);
+    const AddOutcome outcome =
+        archive_.offer(batch.genomes[i], e.fitness, e.descriptor, batch.first_evaluation_index + i);
+    info.cell_index = outcome.cell_index;
+    info.previous_fitness = outcome.previous_fitness;
+    statuses[i] = outcome.status;
     info.status = statuses[i];
     row.num_new += static_cast<std::uint64_t>(statuses[i] == AddStatus::kNew);
     row.num_improved += static_cast<std::uint64_t>(statuses[i] == AddStatus::kImproved);

@@ -169,7 +169,7 @@ TEST(HexapodDescriptorTest, RandomSubsetsAreReproducibleDocumentedAndDifferBetwe
     for (int i = 0; i < 66; ++i) {
       pool[static_cast<std::size_t>(i)] = i;
     }
-    Rng rng(seed);
+    Rng rng(seed, Rng::Algorithm::kMt19937_64);
     for (std::size_t i = 0; i < 6; ++i) {
       const std::size_t j = i + rng.uniform_int(66 - i);
       std::swap(pool[i], pool[j]);
@@ -185,6 +185,11 @@ TEST(HexapodDescriptorTest, RandomSubsetsAreReproducibleDocumentedAndDifferBetwe
     distinct.insert(a.component_names);
   }
   EXPECT_GE(distinct.size(), 19u) << "different seeds should pick different subsets";
+  // the names are definitions that map files refer to: "random:0" picks these components in
+  // every version (the first ite to have it, too), whatever the library's default generator
+  EXPECT_EQ(descriptor_spec("random:0").component_names,
+            (std::vector<std::string>{"duty.leg0", "orientation.roll_left", "deviation.right1",
+                                      "deviation.left2", "grf_relative.leg4", "leg_roll.leg5"}));
   EXPECT_NE(descriptor_spec("random:1").component_names,
             descriptor_spec("random:2").component_names);
   // the largest seed parses

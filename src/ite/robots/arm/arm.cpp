@@ -251,7 +251,7 @@ Reach closest_reachable(const Point& target, const Damage& damage) {
   constexpr int kNumStarts = 24;
   constexpr double kInitialStep = 0.4;
   constexpr double kFinalStep = 1e-5;
-  Rng rng(20150527);
+  Rng rng(20150527, Rng::Algorithm::kMt19937_64);  // part of the arm's definition: never changes
   Reach best{.end_effector = {}, .angles = {}, .distance_m = std::numeric_limits<double>::max()};
   for (int s = 0; s < kNumStarts; ++s) {
     JointAngles command{};

@@ -163,7 +163,7 @@ Parsed parse(std::string_view name) {
   for (int i = 0; i < kNumComponents; ++i) {
     pool[static_cast<std::size_t>(i)] = i;
   }
-  Rng rng(seed);
+  Rng rng(seed, Rng::Algorithm::kMt19937_64);  // the definition of "random:SEED": never changes
   for (int i = 0; i < kDescriptorDim; ++i) {
     const auto j =
         i + static_cast<int>(rng.uniform_int(static_cast<std::uint64_t>(kNumComponents - i)));

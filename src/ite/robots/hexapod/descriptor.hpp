@@ -71,7 +71,7 @@ struct DescriptorSpec {
 
 /// @param name a descriptor name (see `descriptor_names`), or "random:SEED"
 /// @returns its spec. For "random:SEED": 6 distinct components of `all_component_names()`,
-///          drawn by a partial Fisher-Yates shuffle with `ite::Rng(SEED).uniform_int`, then put
+///          drawn by a partial Fisher-Yates shuffle with `ite::Rng(SEED, kMt19937_64).uniform_int`, then put
 ///          in registry order; each keeps its own grid bounds.
 /// @throws ite::ConfigError naming the value and listing the valid names
 [[nodiscard]] DescriptorSpec descriptor_spec(std::string_view name);
