@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -18,15 +19,25 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
 namespace {
 
-std::vector<char> read_file(const std::filesystem::path& path) {
+// the input with exactly its size, so that ASan sees a read past its end
+std::vector<std::uint8_t> read_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  if (!in) {
+    std::fprintf(stderr, "error: %s: cannot open\n", path.c_str());
+    std::exit(2);
+  }
+  std::vector<std::uint8_t> bytes;
+  std::transform(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>(),
+                 std::back_inserter(bytes), [](char c) { return static_cast<std::uint8_t>(c); });
+  if (in.bad()) {
+    std::fprintf(stderr, "error: %s: read failed\n", path.c_str());
+    std::exit(2);
+  }
+  return bytes;
 }
 
 void run_one(const std::filesystem::path& path) {
-  const std::vector<char> bytes = read_file(path);
-  // a copy of exactly the input's size, so that ASan sees a read past its end
-  std::vector<std::uint8_t> input(bytes.begin(), bytes.end());
+  const std::vector<std::uint8_t> input = read_file(path);
   (void)LLVMFuzzerTestOneInput(input.empty() ? nullptr : input.data(), input.size());
 }
 
