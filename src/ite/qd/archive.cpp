@@ -181,10 +181,11 @@ const Elite* Archive::elite(std::int64_t cell_index) const {
 
 std::vector<std::int64_t> Archive::filled_cells() const {
   // branch-free compaction: every cell index is written, the write position advances only past
-  // filled cells (the last write may land one past the filled count, hence the extra slot)
+  // filled cells (n never exceeds num_elites_, so a write lands at most one past the filled
+  // count, hence the extra slot)
   std::vector<std::int64_t> cells(static_cast<std::size_t>(num_elites_) + 1);
   std::size_t n = 0;
-  for (std::size_t c = 0; c < filled_.size() && n < cells.size(); ++c) {
+  for (std::size_t c = 0; c < filled_.size(); ++c) {
     cells[n] = static_cast<std::int64_t>(c);
     n += filled_[c];
   }
@@ -224,22 +225,22 @@ ArchiveStats Archive::stats(bool with_median) const {
   std::array<double, kLanes> qd{};
   std::array<double, kLanes> best{};
   best.fill(-std::numeric_limits<double>::infinity());
+  const auto add_cell = [&](std::size_t cell, std::size_t lane) {
+    const bool filled = filled_[cell] != 0;
+    const double f = fitness_[cell];  // 0 when empty
+    sum[lane] += f;
+    qd[lane] += filled ? f - config_.qd_score_offset : 0.0;
+    best[lane] = filled ? std::max(best[lane], f) : best[lane];
+  };
   const std::size_t n = fitness_.size();
   std::size_t c = 0;
   for (; c + kLanes <= n; c += kLanes) {
     for (std::size_t l = 0; l < kLanes; ++l) {
-      const bool filled = filled_[c + l] != 0;
-      const double f = fitness_[c + l];  // 0 when empty
-      sum[l] += f;
-      qd[l] += filled ? f - config_.qd_score_offset : 0.0;
-      best[l] = filled ? std::max(best[l], f) : best[l];
+      add_cell(c + l, l);
     }
   }
   for (; c < n; ++c) {
-    const bool filled = filled_[c] != 0;
-    sum[0] += fitness_[c];
-    qd[0] += filled ? fitness_[c] - config_.qd_score_offset : 0.0;
-    best[0] = filled ? std::max(best[0], fitness_[c]) : best[0];
+    add_cell(c, 0);  // the last num_cells % 4 cells, into lane 0
   }
   const double qd_score = (qd[0] + qd[1]) + (qd[2] + qd[3]);
   s.best_fitness = std::max(std::max(best[0], best[1]), std::max(best[2], best[3]));
