@@ -109,6 +109,26 @@ TEST(MapIoTest, CheckpointKeepsTheGeneratorStateAndOldPayloadsGo) {
   EXPECT_EQ(payloads, 1) << "the superseded payload is removed";
 }
 
+TEST(MapIoTest, AMalformedGeneratorStateIsRejectedWithTheFileAndField) {
+  MapFile map = sample_map(300);
+  map.rng_state = Rng(3).state();
+  const auto dir = fresh_dir("bad_rng_state");
+  write_map(dir, map);
+  const std::string good = slurp(dir / "map.toml");
+  // an old checkpoint's mt19937_64 state is read as before
+  map.rng_state = Rng(3, Rng::Algorithm::kMt19937_64).state();
+  write_map(dir, map);
+  EXPECT_EQ(read_map(dir).rng_state, map.rng_state);
+  std::string bad = good;
+  const std::string words = Rng(3).state();
+  bad.replace(bad.find(words), words.size(), "xoshiro256++ 1 2 -3 4");
+  spit(dir / "map.toml", bad);
+  EXPECT_THAT([&] { (void)read_map(dir); },
+              ThrowsMessage<IoError>(testing::AllOf(
+                  HasSubstr("map.toml"), HasSubstr("checkpoint.rng_state"),
+                  HasSubstr("xoshiro256++ 1 2 -3 4"), HasSubstr("expected four 64-bit words"))));
+}
+
 TEST(MapIoTest, TheEmitterStateIsAnOptionalCheckpointField) {
   MapFile map = sample_map(300);
   map.rng_state = Rng(3).state();

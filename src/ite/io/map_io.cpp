@@ -15,6 +15,7 @@
 
 #include "ite/core/atomic_file.hpp"
 #include "ite/core/error.hpp"
+#include "ite/core/rng.hpp"
 
 namespace ite::io {
 
@@ -420,6 +421,11 @@ MapFile read_map(const std::filesystem::path& path) {
   map.archive_config.qd_score_offset = h.real("archive.qd_score_offset");
   if (table.at_path("checkpoint.rng_state")) {
     map.rng_state = h.string("checkpoint.rng_state");
+    try {
+      Rng(0).set_state(*map.rng_state);  // either algorithm's text (the text names it)
+    } catch (const std::invalid_argument& e) {
+      throw IoError(fmt::format("{}: checkpoint.rng_state: {}", where, e.what()));
+    }
   }
   if (table.at_path("checkpoint.emitter_state")) {
     map.emitter_state = h.string("checkpoint.emitter_state");
