@@ -142,7 +142,8 @@ class CmaMeSpec final : public EmitterSpec {
     const qd::CmaEs probe(c_.cma_es(),
                           Eigen::VectorXd::Zero(static_cast<Eigen::Index>(c_.genome_dim)));
     return "cma_me(sigma0=" + real_text(c_.sigma0) + ", lambda=" + std::to_string(probe.lambda()) +
-           ")" + (num_emitters_ > 1 ? " x " + std::to_string(num_emitters_) : "");
+           qd::describe_cma_me_options(c_) + ")" +
+           (num_emitters_ > 1 ? " x " + std::to_string(num_emitters_) : "");
   }
   [[nodiscard]] std::size_t genome_dim() const override { return c_.genome_dim; }
   [[nodiscard]] const qd::CmaMeEmitterConfig& config() const { return c_; }
@@ -496,15 +497,37 @@ tournament.)")
 
   py::class_<CmaMeSpec, EmitterSpec, std::shared_ptr<CmaMeSpec>>(
       m, "CmaMeEmitter",
-      "CMA-ME's improvement emitter (Fontaine et al. 2020); num_emitters > 1 runs that many "
-      "sharing each batch (as ite map). lambda_=0: 4 + floor(3 ln n).")
+      "CMA-ME (Fontaine et al. 2020): ranker 'improvement' (the improvement emitter) or "
+      "'objective' (the optimizing emitter), restarting from a 'random' or the 'best' elite; "
+      "num_emitters > 1 runs that many sharing each batch (as ite map). lambda_=0: "
+      "4 + floor(3 ln n).")
       .def(py::init([](std::size_t genome_dim, double sigma0, std::size_t lambda,
-                       std::size_t max_resamples, std::size_t num_emitters) {
-             return std::make_shared<CmaMeSpec>(
-                 qd::CmaMeEmitterConfig{genome_dim, sigma0, lambda, max_resamples}, num_emitters);
+                       std::size_t max_resamples, std::size_t num_emitters,
+                       const std::string& ranker, const std::string& start) {
+             qd::CmaMeEmitterConfig c{genome_dim, sigma0, lambda, max_resamples};
+             if (ranker == "objective") {
+               c.ranker = qd::CmaMeRanker::kObjective;
+             } else if (ranker != "improvement") {
+               throw ConfigError("CmaMeEmitter: ranker = '" + ranker +
+                                 "', expected 'improvement' or 'objective'");
+             }
+             if (start == "best") {
+               c.start = qd::CmaMeStart::kBestElite;
+             } else if (start != "random") {
+               throw ConfigError("CmaMeEmitter: start = '" + start +
+                                 "', expected 'random' or 'best'");
+             }
+             return std::make_shared<CmaMeSpec>(c, num_emitters);
            }),
            py::arg("genome_dim") = 36, py::arg("sigma0") = 0.1, py::arg("lambda_") = 0,
-           py::arg("max_resamples") = 10, py::arg("num_emitters") = 1)
+           py::arg("max_resamples") = 10, py::arg("num_emitters") = 1,
+           py::arg("ranker") = "improvement", py::arg("start") = "random")
+      .def_property_readonly("ranker", [](const CmaMeSpec& s) {
+        return s.config().ranker == qd::CmaMeRanker::kObjective ? "objective" : "improvement";
+      })
+      .def_property_readonly("start", [](const CmaMeSpec& s) {
+        return s.config().start == qd::CmaMeStart::kBestElite ? "best" : "random";
+      })
       .def_property_readonly("sigma0", [](const CmaMeSpec& s) { return s.config().sigma0; })
       .def_property_readonly("lambda_", [](const CmaMeSpec& s) { return s.config().lambda; })
       .def_property_readonly("max_resamples", [](const CmaMeSpec& s) { return s.config().max_resamples; })

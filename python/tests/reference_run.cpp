@@ -115,6 +115,16 @@ Setup setup(const std::string& name) {
     return {grid(), qd::InsertionRule::kElitist,
             std::make_unique<qd::MultiEmitter>(qd::MultiEmitterConfig{}, std::move(two))};
   }
+  if (name == "cma_opt") {  // the optimizing emitter from the best elite, beside iso_line
+    qd::CmaMeEmitterConfig opt = cma;
+    opt.ranker = qd::CmaMeRanker::kObjective;
+    opt.start = qd::CmaMeStart::kBestElite;
+    std::vector<std::unique_ptr<qd::Emitter>> kids;
+    kids.push_back(std::make_unique<qd::IsoLineEmitter>(iso));
+    kids.push_back(std::make_unique<qd::CmaMeEmitter>(opt));
+    return {grid(), qd::InsertionRule::kElitist,
+            std::make_unique<qd::MultiEmitter>(qd::MultiEmitterConfig{}, std::move(kids))};
+  }
   if (name == "multi_fixed") {
     std::vector<std::unique_ptr<qd::Emitter>> kids;
     kids.push_back(std::make_unique<qd::SampledEmitter>(sampled));

@@ -33,6 +33,10 @@ def test_config_errors_carry_the_cpp_message():
         ite.SampledEmitter(mutation_rate=1.5)
     with pytest.raises(ite.ConfigError, match="binning"):
         ite.Grid([3], [0], [1], binning="nearest")
+    with pytest.raises(ite.ConfigError, match="ranker = 'fitness', expected 'improvement' or"):
+        ite.CmaMeEmitter(ranker="fitness")
+    with pytest.raises(ite.ConfigError, match="start = 'first', expected 'random' or 'best'"):
+        ite.CmaMeEmitter(start="first")
     with pytest.raises(ite.ConfigError, match="lower"):
         ite.Grid([3, 3], [0, 1], [1, 1])
     with pytest.raises(ite.ConfigError, match="ucb_kappa"):

@@ -206,6 +206,14 @@ TEST(MapCliTest, EmitterConfigErrorsNameTheFileKeyAndExpectation) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("emitter.selector = 'curiosity', expected 'uniform' with type "
                                "'cma_me'"));
+  r = run_with("[emitter]\ntype = \"cma_me\"\nranker = \"fitness\"\n");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("emitter.ranker = 'fitness', expected 'improvement' or "
+                               "'objective'"));
+  r = run_with("[emitter]\ntype = \"multi\"\n[[emitter.children]]\ntype = \"cma_me\"\n"
+               "start = 3\n");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("emitter.children[0].start"));
   r = run_with("[emitter]\nallocation = \"greedy\"\n");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("emitter.allocation = 'greedy', expected 'fixed' or 'bandit'"));

@@ -70,6 +70,12 @@ TellInfo result(AddStatus status, double fitness, std::optional<double> previous
                   .previous_fitness = previous, .cell_index = 0};
 }
 
+TellInfo invalid(double fitness) {
+  TellInfo r = result(AddStatus::kNotAdded, fitness);
+  r.valid = false;
+  return r;
+}
+
 TEST(CmaMeEmitterTest, RanksNewCellsByFitnessThenImprovementsByTheirGain) {
   const std::vector<TellInfo> results{
       result(AddStatus::kNotAdded, 5.0, 4.0),  // 0: rejected
@@ -81,6 +87,87 @@ TEST(CmaMeEmitterTest, RanksNewCellsByFitnessThenImprovementsByTheirGain) {
       result(AddStatus::kImproved, 0.0, 0.02),  // 6: gain -0.02 (paper rule: within epsilon)
   };
   EXPECT_EQ(CmaMeEmitter::rank(results), (std::vector<std::size_t>{4, 2, 3, 1, 6}));
+}
+
+TEST(CmaMeEmitterTest, RanksByObjectiveTheBestHalfOfTheValidOffspringByFitness) {
+  // the archive's verdict does not matter to the optimizing emitter, only the fitness
+  const std::vector<TellInfo> results{
+      result(AddStatus::kNotAdded, 5.0, 6.0),   // 0
+      result(AddStatus::kImproved, 1.0, 0.9),   // 1
+      result(AddStatus::kNew, -2.0),            // 2
+      result(AddStatus::kImproved, 0.5, -1.0),  // 3
+      result(AddStatus::kNew, 3.0),             // 4
+      invalid(9.0),                             // 5: its fitness is not looked at
+      result(AddStatus::kNotAdded, 3.0, 4.0),   // 6: ties with 4, later in the batch
+  };
+  // floor(7 / 2) = 3 parents of the 6 valid ones: 5.0, then the tie 3.0 in batch order
+  EXPECT_EQ(CmaMeEmitter::rank(results, CmaMeRanker::kObjective),
+            (std::vector<std::size_t>{0, 4, 6}));
+  // at least one parent while one offspring is valid; none when none is
+  const std::vector<TellInfo> one_valid{TellInfo{}, result(AddStatus::kNotAdded, -7.0)};
+  EXPECT_EQ(CmaMeEmitter::rank(one_valid, CmaMeRanker::kObjective),
+            (std::vector<std::size_t>{1}));
+  EXPECT_TRUE(CmaMeEmitter::rank(std::vector<TellInfo>(4), CmaMeRanker::kObjective).empty());
+}
+
+TEST(CmaMeEmitterTest, AnObjectiveEmitterUpdatesEvenWhenNothingEntersTheArchive) {
+  const Archive archive = archive_with({{0.5, 0.5, 0.5, 0.5, 0.5, 0.5}});
+  CmaMeEmitterConfig c = cma_me_config();
+  c.ranker = CmaMeRanker::kObjective;
+  CmaMeEmitter emitter(c);
+  Rng rng(3);
+  const auto offspring = emitter.ask(archive, rng, 8);
+  std::vector<TellInfo> results;
+  for (std::size_t k = 0; k < 8; ++k) {
+    results.push_back(result(AddStatus::kNotAdded, static_cast<double>(k), 100.0));
+  }
+  emitter.tell_results(offspring, results);
+  EXPECT_FALSE(emitter.restart_due());  // an improvement emitter would restart here
+  EXPECT_EQ(emitter.cma_es().num_generations(), 1U);
+  // parents 7, 6, 5, 4 with the tutorial's weights for mu = 4 (ln 4.5 - ln i, normalised)
+  const Eigen::Index n = static_cast<Eigen::Index>(kGenomeDim);
+  double w[4];
+  double sum = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    w[i] = std::log(4.5) - std::log(i + 1.0);
+    sum += w[i];
+  }
+  Eigen::VectorXd expected = Eigen::VectorXd::Zero(n);
+  for (int i = 0; i < 4; ++i) {
+    expected += (w[i] / sum) * Eigen::Map<const Eigen::VectorXd>(offspring[7 - i].data(), n);
+  }
+  EXPECT_LT((emitter.cma_es().mean() - expected).norm(), 1e-12);
+  // the fitness reaches the CMA-ES as its objective (lower is better)
+  EXPECT_EQ(emitter.cma_es().best_value(), -7.0);
+  // a batch without a valid offspring restarts it
+  emitter.tell_results(emitter.ask(archive, rng, 8), std::vector<TellInfo>(8));
+  EXPECT_TRUE(emitter.restart_due());
+}
+
+TEST(CmaMeEmitterTest, StartsFromTheBestEliteWhenAskedTo) {
+  const Archive archive = archive_with({{0.05, 0.05, 0.0, 1.0, 0.0, 1.0},
+                                        {0.95, 0.95, 0.3, 0.3, 0.3, 0.3},  // fitness 0: best
+                                        {0.55, 0.05, 0.3, 0.3, 0.3, 0.9}});
+  const Elite* best = archive.elite(*archive.index_of(std::vector<double>{0.95, 0.95}));
+  ASSERT_NE(best, nullptr);
+  CmaMeEmitterConfig c = cma_me_config();
+  c.start = CmaMeStart::kBestElite;
+  for (std::uint64_t seed = 0; seed < 10; ++seed) {
+    CmaMeEmitter emitter(c);
+    Rng rng(seed);
+    (void)emitter.ask(archive, rng, 4);
+    EXPECT_EQ(emitter.cma_es().mean(),
+              Eigen::Map<const Eigen::VectorXd>(best->genome.data(), kGenomeDim));
+  }
+  // a random start picks the others too
+  int others = 0;
+  for (std::uint64_t seed = 0; seed < 10; ++seed) {
+    CmaMeEmitter emitter(cma_me_config());
+    Rng rng(seed);
+    (void)emitter.ask(archive, rng, 4);
+    others += static_cast<int>(emitter.cma_es().mean()[0] != 0.95);
+  }
+  EXPECT_GT(others, 0);
 }
 
 TEST(CmaMeEmitterTest, StartsFromARandomEliteAndStaysInTheUnitBox) {
@@ -208,6 +295,20 @@ std::unique_ptr<Emitter> make_bandit() {
       std::move(children));
 }
 
+std::unique_ptr<Emitter> make_optimizing_fixed() {
+  CmaMeEmitterConfig optimizing = cma_me_config(0.2);
+  optimizing.ranker = CmaMeRanker::kObjective;
+  optimizing.start = CmaMeStart::kBestElite;
+  std::vector<std::unique_ptr<Emitter>> children;
+  children.push_back(std::make_unique<IsoLineEmitter>(IsoLineEmitterConfig{
+      .genome_dim = kGenomeDim, .selector = {.kind = ParentSelector::kCuriosity}}));
+  children.push_back(std::make_unique<CmaMeEmitter>(cma_me_config(0.2)));
+  children.push_back(std::make_unique<CmaMeEmitter>(optimizing));
+  return std::make_unique<MultiEmitter>(
+      MultiEmitterConfig{.allocation = Allocation::kFixed, .shares = {2.0, 1.0, 1.0}},
+      std::move(children));
+}
+
 std::unique_ptr<Emitter> make_curious_sampled() {
   return std::make_unique<SampledEmitter>(SampledEmitterConfig{
       .genome_dim = kGenomeDim, .mutation_rate = 0.3,
@@ -245,8 +346,15 @@ TEST_P(ResumeTest, StateAndRestoreAtEveryGenerationEndWithTheUninterruptedMap) {
   EXPECT_GT(straight.archive().num_elites(), 40);
 }
 
+std::string emitter_name(const testing::TestParamInfo<EmitterFactory>& info) {
+  const std::vector<std::string> names{"CmaMe", "Bandit", "OptimizingFixed", "CuriousSampled"};
+  return names.at(info.index);
+}
+
 INSTANTIATE_TEST_SUITE_P(AdaptiveEmitters, ResumeTest,
-                         testing::Values(&make_cma_me, &make_bandit, &make_curious_sampled));
+                         testing::Values(&make_cma_me, &make_bandit, &make_optimizing_fixed,
+                                         &make_curious_sampled),
+                         emitter_name);
 
 TEST(CmaMeMapElitesTest, CmaMeImprovesTheToyMapsFitness) {
   // the toy fitness is a quadratic in four genes that the descriptor does not see: CMA-ME
@@ -258,6 +366,25 @@ TEST(CmaMeMapElitesTest, CmaMeImprovesTheToyMapsFitness) {
   const auto* emitter = dynamic_cast<const CmaMeEmitter*>(&me.emitter());
   ASSERT_NE(emitter, nullptr);
   EXPECT_GE(emitter->num_restarts(), 1U);
+}
+
+TEST(CmaMeMapElitesTest, TheOptimizingEmitterFromTheBestEliteFindsTheToyOptimum) {
+  // the toy fitness -|x_2..5 - 0.3|^2 is a sphere: a CMA-ES ranked by fitness converges
+  // linearly to its maximum 0, where the improvement emitter (above) gets within 0.01.
+  // Elitist archives, so that no elite gives way to a worse one nearer its cell's centre.
+  CmaMeEmitterConfig c = cma_me_config(0.2);
+  c.ranker = CmaMeRanker::kObjective;
+  c.start = CmaMeStart::kBestElite;
+  MapElitesConfig config = small_batches();
+  config.archive.insertion_rule = InsertionRule::kElitist;
+  MapElites optimizing(config, toy_grid(), std::make_unique<CmaMeEmitter>(c));
+  optimizing.run(evaluate_batch, 20 + 24 * 150);
+  EXPECT_GT(optimizing.archive().stats().best_fitness, -1e-8);
+  MapElites improving(config, toy_grid(), make_cma_me());
+  improving.run(evaluate_batch, 20 + 24 * 150);
+  EXPECT_LT(improving.archive().stats().best_fitness, -1e-8);
+  // but it fills fewer cells: it follows the fitness, not the descriptors
+  EXPECT_LT(optimizing.archive().num_elites(), improving.archive().num_elites());
 }
 
 TEST(CmaMeMapElitesTest, AStatelessEmittersCheckpointRejectsAnotherEmittersState) {

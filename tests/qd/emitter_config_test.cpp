@@ -49,6 +49,19 @@ TEST(EmitterConfigTest, CmaMeSharesTheBatchBetweenBatchOverLambdaEmitters) {
   EXPECT_NE(dynamic_cast<CmaMeEmitter*>(make_emitter(c, 36, 10).get()), nullptr);
   c.spec.num_emitters = 3;
   EXPECT_EQ(describe_emitter(c, kBatch), "cma_me(sigma0=0.1, lambda=14) x 3");
+  // the optimizing emitter and the best-elite start are named; the defaults are not (so the
+  // headers of earlier maps read the same)
+  c.spec.cma_me.ranker = CmaMeRanker::kObjective;
+  EXPECT_EQ(describe_emitter(c, kBatch), "cma_me(sigma0=0.1, lambda=14, ranker=objective) x 3");
+  c.spec.cma_me.start = CmaMeStart::kBestElite;
+  EXPECT_EQ(describe_emitter(c, kBatch),
+            "cma_me(sigma0=0.1, lambda=14, ranker=objective, start=best) x 3");
+  c.spec.num_emitters = 1;
+  const auto made = make_emitter(c, 36, kBatch);
+  const auto* one = dynamic_cast<CmaMeEmitter*>(made.get());
+  ASSERT_NE(one, nullptr);
+  EXPECT_EQ(one->config().ranker, CmaMeRanker::kObjective);
+  EXPECT_EQ(one->config().start, CmaMeStart::kBestElite);
 }
 
 TEST(EmitterConfigTest, MultiRunsItsChildrenSideBySide) {

@@ -29,6 +29,33 @@ CmaEsConfig CmaMeEmitterConfig::cma_es() const {
   return CmaEsConfig{.dim = genome_dim, .lambda = lambda, .sigma0 = sigma0};
 }
 
+std::string describe_cma_me_options(const CmaMeEmitterConfig& config) {
+  std::string text;
+  if (config.ranker == CmaMeRanker::kObjective) {
+    text += ", ranker=objective";
+  }
+  if (config.start == CmaMeStart::kBestElite) {
+    text += ", start=best";
+  }
+  return text;
+}
+
+namespace {
+
+const Elite& best_elite(const Archive& archive) {
+  const Elite* best = nullptr;
+  for (const std::int64_t cell : archive.filled_cells()) {
+    const Elite* e = archive.elite(cell);
+    if (best == nullptr || e->fitness > best->fitness) {
+      best = e;
+    }
+  }
+  ITE_CHECK(best != nullptr, "CmaMeEmitter::ask: the archive is empty (no elite to start from)");
+  return *best;
+}
+
+}  // namespace
+
 CmaMeEmitter::CmaMeEmitter(CmaMeEmitterConfig config)
     : config_((config.validate(), config)),
       es_(config_.cma_es(), Eigen::VectorXd::Constant(static_cast<Eigen::Index>(
@@ -48,7 +75,8 @@ std::vector<std::vector<double>> CmaMeEmitter::ask(const Archive& archive,
                                                    std::size_t batch_size) {
   check_parent_archive(archive, config_.genome_dim, "CmaMeEmitter::ask");
   if (restart_due_) {
-    const Elite& start = archive.sample_elite(rng);
+    const Elite& start =
+        config_.start == CmaMeStart::kBestElite ? best_elite(archive) : archive.sample_elite(rng);
     es_.reset(Eigen::Map<const Eigen::VectorXd>(start.genome.data(),
                                                 static_cast<Eigen::Index>(start.genome.size())));
     restart_due_ = false;
@@ -74,7 +102,21 @@ std::vector<std::vector<double>> CmaMeEmitter::ask(const Archive& archive,
   return offspring;
 }
 
-std::vector<std::size_t> CmaMeEmitter::rank(std::span<const TellInfo> results) {
+std::vector<std::size_t> CmaMeEmitter::rank(std::span<const TellInfo> results,
+                                            CmaMeRanker ranker) {
+  if (ranker == CmaMeRanker::kObjective) {
+    std::vector<std::size_t> valid;
+    for (std::size_t k = 0; k < results.size(); ++k) {
+      if (results[k].valid) {
+        valid.push_back(k);
+      }
+    }
+    std::stable_sort(valid.begin(), valid.end(), [&](std::size_t a, std::size_t b) {
+      return results[a].fitness > results[b].fitness;
+    });
+    valid.resize(std::min(valid.size(), std::max<std::size_t>(1, results.size() / 2)));
+    return valid;
+  }
   std::vector<std::size_t> added;
   for (std::size_t k = 0; k < results.size(); ++k) {
     if (results[k].status != AddStatus::kNotAdded) {
@@ -105,18 +147,22 @@ void CmaMeEmitter::tell_results(const std::vector<std::vector<double>>& genomes,
     return;  // not this emitter's batch (random initialisation)
   }
   pending_.reset();
-  const std::vector<std::size_t> order = rank(results);
+  const std::vector<std::size_t> order = rank(results, config_.ranker);
   if (order.empty()) {
     restart_due_ = true;
     return;
   }
   std::vector<Eigen::VectorXd> parents;
+  std::vector<double> values;  // the objective ranker's (lower is better); none by improvement
   parents.reserve(order.size());
   for (std::size_t k : order) {
     parents.emplace_back(Eigen::Map<const Eigen::VectorXd>(
         genomes[k].data(), static_cast<Eigen::Index>(genomes[k].size())));
+    if (config_.ranker == CmaMeRanker::kObjective) {
+      values.push_back(-results[k].fitness);
+    }
   }
-  es_.tell(parents);
+  es_.tell(parents, values);
   if (es_.stop_reason()) {
     restart_due_ = true;
   }

@@ -12,6 +12,22 @@
 
 namespace ite::qd {
 
+/// How `CmaMeEmitter` ranks its offspring into CMA-ES parents.
+enum class CmaMeRanker {
+  /// CMA-ME's improvement emitter: the offspring that entered the archive, new cells first
+  /// (by fitness), then improvements (by the gain over the cell's previous elite)
+  kImprovement,
+  /// CMA-ME's optimizing emitter: the best floor(n / 2) of the n offspring by fitness alone
+  /// (a plain CMA-ES on the fitness; every offspring is still offered to the archive)
+  kObjective,
+};
+
+/// Where `CmaMeEmitter` (re)starts its CMA-ES.
+enum class CmaMeStart {
+  kRandomElite,  ///< an elite drawn uniformly among the filled cells (Fontaine et al.)
+  kBestElite,    ///< the elite of highest fitness (the first such cell in index order)
+};
+
 /// Settings of `CmaMeEmitter` (genes in [0, 1]).
 struct CmaMeEmitterConfig {
   std::size_t genome_dim{36};  ///< genes, >= 1
@@ -23,6 +39,8 @@ struct CmaMeEmitterConfig {
   std::size_t lambda{0};
   /// an offspring outside [0, 1]^n is drawn again up to this many times, then clipped
   std::size_t max_resamples{10};
+  CmaMeRanker ranker{CmaMeRanker::kImprovement};  ///< parents: see `CmaMeRanker`
+  CmaMeStart start{CmaMeStart::kRandomElite};     ///< the mean at each (re)start
 
   /// @throws ite::ConfigError naming the field, its value and the expectation
   void validate() const;
@@ -31,19 +49,31 @@ struct CmaMeEmitterConfig {
   [[nodiscard]] CmaEsConfig cma_es() const;
 };
 
-/// The improvement emitter of CMA-ME (Fontaine, Togelius, Nikolaidis & Hoover 2020, "Covariance
-/// Matrix Adaptation for the Rapid Illumination of Behavior Space", GECCO, Sec. 3): a CMA-ES in
-/// genome space whose offspring are ranked by what they did to the archive.
+/// @returns ", ranker=objective", ", start=best", both, or "" (the defaults): the non-default
+///          options, for the emitter descriptions of map headers ("cma_me(sigma0=0.1, lambda=14,
+///          ranker=objective, start=best)")
+[[nodiscard]] std::string describe_cma_me_options(const CmaMeEmitterConfig& config);
+
+/// The emitters of CMA-ME (Fontaine, Togelius, Nikolaidis & Hoover 2020, "Covariance Matrix
+/// Adaptation for the Rapid Illumination of Behavior Space", GECCO, Sec. 3): a CMA-ES in genome
+/// space whose offspring are ranked by what they did to the archive (the improvement emitter,
+/// the default) or by their fitness alone (the optimizing emitter, `CmaMeRanker::kObjective`).
 ///
 /// - (Re)start: the mean is the genome of an elite drawn uniformly among the filled cells (one
-///   `uniform_int` draw at the next `ask`), sigma = sigma0, C = I. It starts so at its first
-///   ask, and restarts after a batch in which no offspring entered the archive, or when the
-///   CMA-ES meets a stopping criterion (TolX, ConditionCov, NoEffectCoord, numerical trouble).
-/// - Ranking: the offspring that entered the archive, those that filled a new cell first
-///   (ranked by fitness), then those that improved a cell (ranked by the fitness gain over the
-///   cell's previous elite; under the paper's insertion rule it can be negative); ties keep
-///   batch order. These are the CMA-ES parents (their number varies; the weights are the
-///   tutorial's for that many parents); the others are not used.
+///   `uniform_int` draw at the next `ask`), or with `CmaMeStart::kBestElite` that of the best
+///   elite (no draw), sigma = sigma0, C = I. It starts so at its first ask, and restarts when
+///   the CMA-ES meets a stopping criterion (TolX, ConditionCov, NoEffectCoord, numerical
+///   trouble; with the objective ranker also TolFun and NoImprovement on the fitness), and,
+///   ranked by improvement, after a batch in which no offspring entered the archive (by
+///   objective: in which no offspring was valid).
+/// - Ranking by improvement: the offspring that entered the archive, those that filled a new
+///   cell first (ranked by fitness), then those that improved a cell (ranked by the fitness
+///   gain over the cell's previous elite; under the paper's insertion rule it can be
+///   negative); ties keep batch order. These are the CMA-ES parents (their number varies; the
+///   weights are the tutorial's for that many parents); the others are not used.
+/// - Ranking by objective: the valid offspring by fitness (ties keep batch order), the best
+///   max(1, floor(n / 2)) of the n offspring as parents (the standard CMA-ES update when n is
+///   the CMA-ES's lambda).
 /// - Bounds: each offspring is drawn from the CMA-ES; while it has a gene outside [0, 1] it is
 ///   drawn again, up to `max_resamples` times; the last draw is then clipped to [0, 1]. The
 ///   clipped genome (the one evaluated) is what the CMA-ES is told. Genes stay continuous.
@@ -83,8 +113,9 @@ class CmaMeEmitter final : public Emitter {
   /// @returns true when the next ask restarts from a random elite
   [[nodiscard]] bool restart_due() const { return restart_due_; }
 
-  /// @returns the indices of the offspring that became parents, best first (the ranking above)
-  [[nodiscard]] static std::vector<std::size_t> rank(std::span<const TellInfo> results);
+  /// @returns the indices of the offspring that become parents, best first (the ranking above)
+  [[nodiscard]] static std::vector<std::size_t> rank(
+      std::span<const TellInfo> results, CmaMeRanker ranker = CmaMeRanker::kImprovement);
 
  private:
   CmaMeEmitterConfig config_;

@@ -81,8 +81,8 @@ std::string describe_single(const EmitterSpec& e, std::size_t batch_size, bool t
     const CmaEs probe(e.cma_me.cma_es(),
                       Eigen::VectorXd::Zero(static_cast<Eigen::Index>(e.cma_me.genome_dim)));
     const std::size_t n = cma_me_count(e, batch_size, top_level);
-    return fmt::format("cma_me(sigma0={}, lambda={}){}", e.cma_me.sigma0, probe.lambda(),
-                       n > 1 ? fmt::format(" x {}", n) : "");
+    return fmt::format("cma_me(sigma0={}, lambda={}{}){}", e.cma_me.sigma0, probe.lambda(),
+                       describe_cma_me_options(e.cma_me), n > 1 ? fmt::format(" x {}", n) : "");
   }
   if (e.type == "iso_line") {
     return fmt::format("iso_line(iso_stddev={}, line_stddev={}{}{})", e.iso_line.iso_stddev,

@@ -67,6 +67,10 @@ void visit_fields(Archive& a, EmitterSpec& s) {
   a.field("sigma0", s.cma_me.sigma0);
   a.field("lambda", s.cma_me.lambda);
   a.field("max_resamples", s.cma_me.max_resamples);
+  a.choice("ranker", s.cma_me.ranker,
+           {{"improvement", CmaMeRanker::kImprovement}, {"objective", CmaMeRanker::kObjective}});
+  a.choice("start", s.cma_me.start,
+           {{"random", CmaMeStart::kRandomElite}, {"best", CmaMeStart::kBestElite}});
   a.field("num_emitters", s.num_emitters);
 }
 
