@@ -382,6 +382,8 @@ struct PlotCompareOptions {
   std::string group{"name"};        ///< name | emitter
   std::string out{"compare.png"};
   bool paper{false};
+  /// table rows at these budgets (each run's last row at or before N); empty: the last rows
+  std::vector<std::int64_t> at;
 };
 
 /// One `ite map` run as the comparison sees it: its stats rows and what its header says.
@@ -652,22 +654,37 @@ std::string compare_data_csv(const std::vector<CompareRun>& runs, bool any_cpu) 
   return data.text();
 }
 
-/// Prints each run's last stats row and returns them as the table beside the figure.
-std::string print_compare_table(const std::vector<CompareRun>& runs) {
-  io::CsvWriter csv({"run", "run_dir", "group", "emitter", "generation", "evaluations", "elites",
-                     "coverage_pct", "fitness_sum", "best", "qd_score", "qd_score_offset",
-                     "cpu_h", "wall_h"},
+/// The stats row of `r` at budget `at`: its last row with at most `at` evaluations, or nullopt
+/// when the run has not reached `at` (its last row has fewer) or has no row that early.
+std::optional<std::size_t> row_at(const CompareRun& r, std::int64_t at) {
+  if (r.evaluations.empty() || r.evaluations.back() < at) {
+    return std::nullopt;
+  }
+  const auto it = std::upper_bound(r.evaluations.begin(), r.evaluations.end(), at);
+  if (it == r.evaluations.begin()) {
+    return std::nullopt;
+  }
+  return static_cast<std::size_t>(it - r.evaluations.begin() - 1);
+}
+
+/// Prints the table (each run's last stats row, or with `at` its row at each budget) and
+/// returns it as the CSV beside the figure; `notes` gets a line per run that has not reached a
+/// budget.
+std::string print_compare_table(const std::vector<CompareRun>& runs,
+                                const std::vector<std::int64_t>& at,
+                                std::vector<std::string>& notes) {
+  io::CsvWriter csv({"at_evaluations", "run", "run_dir", "group", "emitter", "generation",
+                     "evaluations", "elites", "coverage_pct", "fitness_sum", "best", "qd_score",
+                     "qd_score_offset", "cpu_h", "wall_h"},
                     "the table of ite plot compare");
   std::size_t width = 3;
   for (const CompareRun& r : runs) {
     width = std::max(width, r.dir.size());
   }
-  fmt::print("{:<{}} {:>12} {:>9} {:>12} {:>7} {:>9}  {}\n", "run", width, "evaluations",
-             "coverage", "fitness sum", "best", "CPU h", "group");
-  for (const CompareRun& r : runs) {
-    const std::size_t i = r.evaluations.size() - 1;
+  const auto print_row = [&](const CompareRun& r, std::size_t i, const std::string& at_text) {
     const std::string cpu_h = r.cpu_s.empty() ? "" : fmt::format("{:.4f}", r.cpu_s[i] / 3600.0);
     io::CsvRow row;
+    row.add(at_text);
     row.quoted(r.name).quoted(r.dir).quoted(r.group).quoted(r.emitter).add(r.generations[i]);
     row.add(r.evaluations[i]).add(r.elites[i]).fixed(100.0 * r.coverage[i], 6);
     row.fixed(fitness_sum(r, i), 4).fixed(r.best[i], 6).fixed(r.qd_score[i], 4);
@@ -676,6 +693,30 @@ std::string print_compare_table(const std::vector<CompareRun>& runs) {
     fmt::print("{:<{}} {:>12} {:>8.1f}% {:>12.1f} {:>7.4g} {:>9}  {}\n", r.dir, width,
                r.evaluations[i], 100.0 * r.coverage[i], fitness_sum(r, i), r.best[i],
                cpu_h.empty() ? "-" : fmt::format("{:.3f}", r.cpu_s[i] / 3600.0), r.group);
+  };
+  const auto header = [&] {
+    fmt::print("{:<{}} {:>12} {:>9} {:>12} {:>7} {:>9}  {}\n", "run", width, "evaluations",
+               "coverage", "fitness sum", "best", "CPU h", "group");
+  };
+  if (at.empty()) {
+    header();
+    for (const CompareRun& r : runs) {
+      print_row(r, r.evaluations.size() - 1, "");
+    }
+    return csv.text();
+  }
+  for (const std::int64_t n : at) {
+    fmt::print("at {} evaluations (each run's last stats row at or before):\n", n);
+    header();
+    for (const CompareRun& r : runs) {
+      if (const std::optional<std::size_t> i = row_at(r, n)) {
+        print_row(r, *i, std::to_string(n));
+      } else {
+        notes.push_back(fmt::format("{}: has not reached {} evaluations (its last stats row: {}), "
+                                    "not in the table at {}",
+                                    r.name, n, r.evaluations.back(), n));
+      }
+    }
   }
   return csv.text();
 }
@@ -696,9 +737,14 @@ void run_plot_compare(const PlotCompareOptions& opt) {
   // the CPU-time row: runs with a complete cpu_s; if none has one, wall-clock time for all
   const bool any_cpu = std::any_of(runs.begin(), runs.end(),
                                    [](const CompareRun& r) { return !r.cpu_s.empty(); });
-  const std::vector<std::string> notes = compare_notes(runs, any_cpu);
+  for (const std::int64_t n : opt.at) {
+    if (n < 1) {
+      throw ConfigError(fmt::format("--at {}: expected a number of evaluations >= 1", n));
+    }
+  }
+  std::vector<std::string> notes = compare_notes(runs, any_cpu);
   const std::string data = compare_data_csv(runs, any_cpu);
-  const std::string csv = print_compare_table(runs);
+  const std::string csv = print_compare_table(runs, opt.at, notes);
   for (const std::string& n : notes) {
     fmt::print("note: {}\n", n);
   }
@@ -785,6 +831,10 @@ void add_plot_command(CLI::App& app) {
   c->add_flag("--paper", cmp_opt->paper,
               "reference lines: the paper's hexapod maps at 40 M evaluations (coverage 84 %, best "
               "2.1-2.3 m, fitness sum 16,000-16,350)");
+  c->add_option("--at", cmp_opt->at,
+                "N: tabulate each run at N evaluations (its last stats row at or before N; runs "
+                "that have not reached N are left out with a note) instead of its last row; "
+                "repeatable, one block of the table each");
   c->callback([cmp_opt] { run_plot_compare(*cmp_opt); });
 }
 

@@ -236,6 +236,41 @@ TEST(PlotCliTest, CompareDrawsRunsAndTabulatesTheirLastStatsRows) {
   fs::remove_all(dir);
 }
 
+// --at N: each run's last stats row at or before N (equal budgets), runs short of N left out
+TEST(PlotCliTest, CompareTabulatesRunsAtEqualBudgets) {
+  const fs::path dir = scratch("compare_at");
+  const fs::path a = arm_run(dir, "a_s1", 1);
+  const fs::path b = arm_run(dir, "b_s1", 2);
+  const CliRun r = run_cli("plot compare " + a.string() + " " + b.string() +
+                           " --at 1000 --at 5000 --out " + (dir / "figs" / "cmp.png").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto table = read_csv(dir / "figs" / "cmp.csv");
+  ASSERT_EQ(table.size(), 2U);  // 5000 is beyond both runs' 2000
+  for (std::size_t k = 0; k < 2; ++k) {
+    const fs::path run = k == 0 ? a : b;
+    // the expected row, found independently: the last with evaluations <= 1000
+    std::map<std::string, std::string> expected;
+    for (const auto& row : read_csv(run / "stats.csv")) {
+      if (std::stoll(row.at("evaluations")) <= 1000) {
+        expected = row;
+      }
+    }
+    ASSERT_FALSE(expected.empty());
+    EXPECT_EQ(table[k].at("at_evaluations"), "1000");
+    EXPECT_EQ(table[k].at("run"), run.filename().string());
+    EXPECT_EQ(table[k].at("evaluations"), expected.at("evaluations"));
+    EXPECT_EQ(table[k].at("elites"), expected.at("elites"));
+    EXPECT_LT(std::stoll(expected.at("evaluations")), 2000);
+  }
+  EXPECT_THAT(r.out, HasSubstr("a_s1: has not reached 5000 evaluations (its last stats row: "
+                               "2000)"));
+  const CliRun bad = run_cli("plot compare " + a.string() + " --at 0 --out " +
+                             (dir / "figs" / "bad.png").string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("--at 0: expected a number of evaluations >= 1"));
+  fs::remove_all(dir);
+}
+
 // a run from before the cpu_s column (the shipped map): against wall time, with a note
 TEST(PlotCliTest, CompareTakesRunsWithoutCpuTime) {
   constexpr double kHexapodQdScoreOffset = -1.0;
