@@ -669,7 +669,7 @@ std::optional<std::size_t> row_at(const CompareRun& r, std::int64_t at) {
 
 /// Prints the table (each run's last stats row, or with `at` its row at each budget) and
 /// returns it as the CSV beside the figure; `notes` gets a line per run that has not reached a
-/// budget.
+/// budget (the table's notes: printed, not drawn under the figure).
 std::string print_compare_table(const std::vector<CompareRun>& runs,
                                 const std::vector<std::int64_t>& at,
                                 std::vector<std::string>& notes) {
@@ -742,9 +742,13 @@ void run_plot_compare(const PlotCompareOptions& opt) {
       throw ConfigError(fmt::format("--at {}: expected a number of evaluations >= 1", n));
     }
   }
-  std::vector<std::string> notes = compare_notes(runs, any_cpu);
+  const std::vector<std::string> notes = compare_notes(runs, any_cpu);
   const std::string data = compare_data_csv(runs, any_cpu);
-  const std::string csv = print_compare_table(runs, opt.at, notes);
+  std::vector<std::string> table_notes;
+  const std::string csv = print_compare_table(runs, opt.at, table_notes);
+  for (const std::string& n : table_notes) {
+    fmt::print("note: {}\n", n);
+  }
   for (const std::string& n : notes) {
     fmt::print("note: {}\n", n);
   }
