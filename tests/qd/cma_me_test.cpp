@@ -108,6 +108,12 @@ TEST(CmaMeEmitterTest, RanksByObjectiveTheBestHalfOfTheValidOffspringByFitness) 
   EXPECT_EQ(CmaMeEmitter::rank(one_valid, CmaMeRanker::kObjective),
             (std::vector<std::size_t>{1}));
   EXPECT_TRUE(CmaMeEmitter::rank(std::vector<TellInfo>(4), CmaMeRanker::kObjective).empty());
+  // a valid evaluation whose fitness is not finite is left out, not ranked
+  const std::vector<TellInfo> odd{result(AddStatus::kNotAdded, std::nan("")),
+                                  result(AddStatus::kNotAdded, HUGE_VAL),
+                                  result(AddStatus::kNotAdded, 1.0),
+                                  result(AddStatus::kNotAdded, 2.0)};
+  EXPECT_EQ(CmaMeEmitter::rank(odd, CmaMeRanker::kObjective), (std::vector<std::size_t>{3, 2}));
 }
 
 TEST(CmaMeEmitterTest, AnObjectiveEmitterUpdatesEvenWhenNothingEntersTheArchive) {

@@ -107,7 +107,9 @@ std::vector<std::size_t> CmaMeEmitter::rank(std::span<const TellInfo> results,
   if (ranker == CmaMeRanker::kObjective) {
     std::vector<std::size_t> valid;
     for (std::size_t k = 0; k < results.size(); ++k) {
-      if (results[k].valid) {
+      // a non-finite fitness (which the archive rejects) cannot be ranked: left out like an
+      // invalid evaluation
+      if (results[k].valid && std::isfinite(results[k].fitness)) {
         valid.push_back(k);
       }
     }

@@ -71,9 +71,9 @@ struct CmaMeEmitterConfig {
 ///   gain over the cell's previous elite; under the paper's insertion rule it can be
 ///   negative); ties keep batch order. These are the CMA-ES parents (their number varies; the
 ///   weights are the tutorial's for that many parents); the others are not used.
-/// - Ranking by objective: the valid offspring by fitness (ties keep batch order), the best
-///   max(1, floor(n / 2)) of the n offspring as parents (the standard CMA-ES update when n is
-///   the CMA-ES's lambda).
+/// - Ranking by objective: the valid offspring of finite fitness by fitness (ties keep batch
+///   order), the best max(1, floor(n / 2)) of the n offspring as parents (the standard CMA-ES
+///   update when n is the CMA-ES's lambda).
 /// - Bounds: each offspring is drawn from the CMA-ES; while it has a gene outside [0, 1] it is
 ///   drawn again, up to `max_resamples` times; the last draw is then clipped to [0, 1]. The
 ///   clipped genome (the one evaluated) is what the CMA-ES is told. Genes stay continuous.
