@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <initializer_list>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -116,6 +117,21 @@ class IsoLineSpec final : public EmitterSpec {
  private:
   qd::IsoLineEmitterConfig c_;
 };
+
+// The CmaMeEmitter option of that name: the value whose to_string is `text`, else a
+// ConfigError naming the option, the value and the names expected.
+template <typename E>
+E choice_of(const char* option, const std::string& text, std::initializer_list<E> values) {
+  std::string expected;
+  for (const E v : values) {
+    if (text == qd::to_string(v)) {
+      return v;
+    }
+    expected += std::string(expected.empty() ? "" : " or ") + "'" + qd::to_string(v) + "'";
+  }
+  throw ConfigError("CmaMeEmitter: " + std::string(option) + " = '" + text + "', expected " +
+                    expected);
+}
 
 // num_emitters > 1: that many independent CMA-ME emitters sharing each batch equally (as
 // ite map's [emitter] num_emitters)
@@ -505,28 +521,20 @@ tournament.)")
                        std::size_t max_resamples, std::size_t num_emitters,
                        const std::string& ranker, const std::string& start) {
              qd::CmaMeEmitterConfig c{genome_dim, sigma0, lambda, max_resamples};
-             if (ranker == "objective") {
-               c.ranker = qd::CmaMeRanker::kObjective;
-             } else if (ranker != "improvement") {
-               throw ConfigError("CmaMeEmitter: ranker = '" + ranker +
-                                 "', expected 'improvement' or 'objective'");
-             }
-             if (start == "best") {
-               c.start = qd::CmaMeStart::kBestElite;
-             } else if (start != "random") {
-               throw ConfigError("CmaMeEmitter: start = '" + start +
-                                 "', expected 'random' or 'best'");
-             }
+             c.ranker = choice_of("ranker", ranker,
+                                  {qd::CmaMeRanker::kImprovement, qd::CmaMeRanker::kObjective});
+             c.start = choice_of("start", start,
+                                 {qd::CmaMeStart::kRandomElite, qd::CmaMeStart::kBestElite});
              return std::make_shared<CmaMeSpec>(c, num_emitters);
            }),
            py::arg("genome_dim") = 36, py::arg("sigma0") = 0.1, py::arg("lambda_") = 0,
            py::arg("max_resamples") = 10, py::arg("num_emitters") = 1,
            py::arg("ranker") = "improvement", py::arg("start") = "random")
       .def_property_readonly("ranker", [](const CmaMeSpec& s) {
-        return s.config().ranker == qd::CmaMeRanker::kObjective ? "objective" : "improvement";
+        return std::string(qd::to_string(s.config().ranker));
       })
       .def_property_readonly("start", [](const CmaMeSpec& s) {
-        return s.config().start == qd::CmaMeStart::kBestElite ? "best" : "random";
+        return std::string(qd::to_string(s.config().start));
       })
       .def_property_readonly("sigma0", [](const CmaMeSpec& s) { return s.config().sigma0; })
       .def_property_readonly("lambda_", [](const CmaMeSpec& s) { return s.config().lambda; })

@@ -29,13 +29,21 @@ CmaEsConfig CmaMeEmitterConfig::cma_es() const {
   return CmaEsConfig{.dim = genome_dim, .lambda = lambda, .sigma0 = sigma0};
 }
 
+const char* to_string(CmaMeRanker ranker) {
+  return ranker == CmaMeRanker::kObjective ? "objective" : "improvement";
+}
+
+const char* to_string(CmaMeStart start) {
+  return start == CmaMeStart::kBestElite ? "best" : "random";
+}
+
 std::string describe_cma_me_options(const CmaMeEmitterConfig& config) {
   std::string text;
-  if (config.ranker == CmaMeRanker::kObjective) {
-    text += ", ranker=objective";
+  if (config.ranker != CmaMeEmitterConfig{}.ranker) {
+    text += std::string(", ranker=") + to_string(config.ranker);
   }
-  if (config.start == CmaMeStart::kBestElite) {
-    text += ", start=best";
+  if (config.start != CmaMeEmitterConfig{}.start) {
+    text += std::string(", start=") + to_string(config.start);
   }
   return text;
 }
@@ -44,12 +52,11 @@ namespace {
 
 const Elite& best_elite(const Archive& archive) {
   const Elite* best = nullptr;
-  for (const std::int64_t cell : archive.filled_cells()) {
-    const Elite* e = archive.elite(cell);
-    if (best == nullptr || e->fitness > best->fitness) {
-      best = e;
+  archive.for_each_elite([&](const Elite& e) {  // cell order: the first of equal fitness wins
+    if (best == nullptr || e.fitness > best->fitness) {
+      best = &e;
     }
-  }
+  });
   ITE_CHECK(best != nullptr, "CmaMeEmitter::ask: the archive is empty (no elite to start from)");
   return *best;
 }

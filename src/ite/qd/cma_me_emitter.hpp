@@ -28,6 +28,12 @@ enum class CmaMeStart {
   kBestElite,    ///< the elite of highest fitness (the first such cell in index order)
 };
 
+/// @returns "improvement" or "objective" (the names of map configs, headers and Python)
+[[nodiscard]] const char* to_string(CmaMeRanker ranker);
+
+/// @returns "random" or "best"
+[[nodiscard]] const char* to_string(CmaMeStart start);
+
 /// Settings of `CmaMeEmitter` (genes in [0, 1]).
 struct CmaMeEmitterConfig {
   std::size_t genome_dim{36};  ///< genes, >= 1

@@ -68,9 +68,11 @@ void visit_fields(Archive& a, EmitterSpec& s) {
   a.field("lambda", s.cma_me.lambda);
   a.field("max_resamples", s.cma_me.max_resamples);
   a.choice("ranker", s.cma_me.ranker,
-           {{"improvement", CmaMeRanker::kImprovement}, {"objective", CmaMeRanker::kObjective}});
+           {{to_string(CmaMeRanker::kImprovement), CmaMeRanker::kImprovement},
+            {to_string(CmaMeRanker::kObjective), CmaMeRanker::kObjective}});
   a.choice("start", s.cma_me.start,
-           {{"random", CmaMeStart::kRandomElite}, {"best", CmaMeStart::kBestElite}});
+           {{to_string(CmaMeStart::kRandomElite), CmaMeStart::kRandomElite},
+            {to_string(CmaMeStart::kBestElite), CmaMeStart::kBestElite}});
   a.field("num_emitters", s.num_emitters);
 }
 
