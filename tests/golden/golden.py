@@ -194,13 +194,14 @@ def main() -> int:
     ap.add_argument("--only", action="append", default=[], help="run only these cases")
     ap.add_argument("--skip", action="append", default=[], help="leave these cases out")
     a = ap.parse_args()
-    names = [case[0] for case in cases(a.data.resolve())]
+    all_cases = cases(a.data.resolve())
+    names = [case[0] for case in all_cases]
     unknown = [n for n in a.only + a.skip if n not in names]
     if unknown:
         ap.error(f"unknown case(s) {', '.join(unknown)}; the cases are {', '.join(names)} "
                  "(repeat --only / --skip for several)")
     failures = 0
-    for case in cases(a.data.resolve()):
+    for case in all_cases:
         name = case[0]
         if (a.only and name not in a.only) or name in a.skip:
             continue
