@@ -13,7 +13,6 @@
 #include <optional>
 #include <sstream>
 #include <string>
-#include <toml++/toml.h>
 #include <unistd.h>
 #include <utility>
 #include <vector>
@@ -30,6 +29,7 @@
 #include "ite/qd/cvt.hpp"
 #include "ite/qd/grid.hpp"
 #include "ite/robots/arm/adaptation.hpp"
+#include "ite/run/run_stats.hpp"
 
 namespace ite::app {
 
@@ -386,148 +386,11 @@ struct PlotCompareOptions {
   std::vector<std::int64_t> at;
 };
 
-/// One `ite map` run as the comparison sees it: its stats rows and what its header says.
-struct CompareRun {
-  std::string dir;      ///< as given
-  std::string name;     ///< the directory's name
-  std::string group;    ///< the legend label its seeds share
-  std::string emitter;  ///< map.toml's [map] emitter, else config.toml's [emitter] type
-  std::string robot;
-  double qd_score_offset{-1.0};
-  std::string offset_source;
-  std::vector<std::int64_t> generations;
-  std::vector<std::int64_t> evaluations;
-  std::vector<std::int64_t> elites;
-  std::vector<double> coverage;  ///< fraction
-  std::vector<double> best;
-  std::vector<double> qd_score;
-  std::vector<double> elapsed_s;
-  std::vector<double> cpu_s;  ///< empty when the run has no complete cpu_s column
-  std::string no_cpu_reason;  ///< why cpu_s is empty
+/// One `ite map` run as the comparison sees it: its stats and header, and its legend group.
+struct CompareRun : run::MapRunStats {
+  explicit CompareRun(run::MapRunStats stats) : run::MapRunStats(std::move(stats)) {}
+  std::string group;  ///< the legend label its seeds share
 };
-
-/// The run directory's name with a trailing seed suffix `_sN` removed: `sampled_s2` -> `sampled`.
-std::string strip_seed_suffix(const std::string& name) {
-  const std::size_t us = name.rfind("_s");
-  if (us == std::string::npos || us == 0 || us + 2 == name.size()) {
-    return name;
-  }
-  const bool digits = std::all_of(name.begin() + static_cast<std::ptrdiff_t>(us) + 2, name.end(),
-                                  [](char c) { return c >= '0' && c <= '9'; });
-  return digits ? name.substr(0, us) : name;
-}
-
-std::optional<toml::table> parse_run_toml(const fs::path& path) {
-  if (!fs::is_regular_file(path)) {
-    return std::nullopt;
-  }
-  try {
-    return toml::parse_file(path.string());
-  } catch (const toml::parse_error& e) {
-    throw ConfigError(fmt::format("{}:{}: {}", path.string(), e.source().begin.line,
-                                  e.description()));
-  }
-}
-
-/// Reads the rows of RUN/stats.csv (the columns by name) into `run`.
-void read_stats(const fs::path& stats, CompareRun& run) {
-  const io::CsvTable csv = io::CsvTable::read_file(
-      stats, "the stats.csv of `ite map` (generation,evaluations,...,coverage,best,mean,qd_score,"
-             "elapsed_s[,cpu_s])");
-  const std::size_t c_gen = csv.column("generation");
-  const std::size_t c_ev = csv.column("evaluations");
-  const std::size_t c_el = csv.column("elites");
-  const std::size_t c_cov = csv.column("coverage");
-  const std::size_t c_best = csv.column("best");
-  const std::size_t c_qd = csv.column("qd_score");
-  const std::size_t c_wall = csv.column("elapsed_s");
-  const std::optional<std::size_t> c_cpu = csv.find("cpu_s");
-  bool cpu_complete = c_cpu.has_value();
-  std::vector<double> cpu;
-  for (const io::CsvRecord& f : csv.records()) {
-    run.generations.push_back(f.integer(c_gen));
-    run.evaluations.push_back(f.integer(c_ev));
-    run.elites.push_back(f.integer(c_el));
-    run.coverage.push_back(f.number(c_cov));
-    run.best.push_back(f.number(c_best));
-    run.qd_score.push_back(f.number(c_qd));
-    run.elapsed_s.push_back(f.number(c_wall));
-    if (c_cpu && f.field(*c_cpu).empty()) {
-      cpu_complete = false;  // rows from before the column: CPU time counts from the resume
-    } else if (c_cpu) {
-      cpu.push_back(f.number(*c_cpu));
-    }
-    if (run.evaluations.size() > 1 &&
-        run.evaluations.back() < run.evaluations[run.evaluations.size() - 2]) {
-      throw IoError(fmt::format("{}:{}: evaluations {} after {}, expected them in order",
-                                stats.string(), f.line(), run.evaluations.back(),
-                                run.evaluations[run.evaluations.size() - 2]));
-    }
-  }
-  if (run.evaluations.empty()) {
-    throw ConfigError(fmt::format("{}: no generations recorded yet", stats.string()));
-  }
-  if (cpu_complete) {
-    run.cpu_s = std::move(cpu);
-  } else {
-    run.no_cpu_reason = c_cpu ? "cpu_s empty in rows from before the column (a resumed run)"
-                              : "no cpu_s column (a run from before it)";
-  }
-}
-
-/// The header of a run: emitter, robot and the archive's QD-score offset (map.toml, else
-/// config.toml).
-void read_run_header(const std::string& dir, CompareRun& run) {
-  const std::optional<toml::table> map = parse_run_toml(fs::path(dir) / "map.toml");
-  const std::optional<toml::table> config = parse_run_toml(fs::path(dir) / "config.toml");
-  if (map) {
-    run.emitter = (*map)["map"]["emitter"].value_or(std::string{});
-    run.robot = (*map)["map"]["robot"].value_or(std::string{});
-  }
-  if (config && run.emitter.empty()) {
-    run.emitter = (*config)["emitter"]["type"].value_or(std::string{});
-  }
-  if (config && run.robot.empty()) {
-    run.robot = (*config)["map"]["robot"].value_or(std::string{});
-  }
-  run.emitter = run.emitter.empty() ? "unknown" : run.emitter;
-  run.robot = run.robot.empty() ? "hexapod" : run.robot;
-  run.offset_source = "default";
-  for (const auto& [t, file] : {std::pair{&map, "map.toml"}, std::pair{&config, "config.toml"}}) {
-    if (*t) {
-      if (const std::optional<double> o = (**t)["archive"]["qd_score_offset"].value<double>()) {
-        run.qd_score_offset = *o;
-        run.offset_source = file;
-        break;
-      }
-    }
-  }
-}
-
-/// Reads RUN/stats.csv (the columns by name) and what RUN/map.toml or RUN/config.toml say about
-/// the run; every failure names the file (and the column or line).
-CompareRun read_compare_run(const std::string& dir) {
-  if (!fs::is_directory(dir)) {
-    throw ConfigError(fmt::format("{}: not a directory (expected the run directory of `ite map`)",
-                                  dir));
-  }
-  const fs::path stats = fs::path(dir) / "stats.csv";
-  if (!fs::is_regular_file(stats)) {
-    throw ConfigError(fmt::format("{}: no stats.csv (expected the run directory of `ite map`)",
-                                  dir));
-  }
-  CompareRun run;
-  run.dir = dir;
-  run.name = fs::weakly_canonical(fs::absolute(dir)).filename().string();
-  read_stats(stats, run);
-  read_run_header(dir, run);
-  return run;
-}
-
-/// The sum of fitness over the elites of stats row `i`: QD-score with offset 0.
-double fitness_sum(const CompareRun& r, std::size_t i) {
-  return r.qd_score[i] + static_cast<double>(r.elites[i]) * r.qd_score_offset;
-}
 
 /// True when `inner` is `outer` or inside it (both made absolute and normal).
 bool is_inside(const fs::path& inner, const fs::path& outer) {
@@ -553,10 +416,10 @@ std::vector<CompareRun> read_compare_runs(const PlotCompareOptions& opt,
   for (const std::string& dir : opt.run_dirs) {
     for (const CompareRun& r : runs) {
       if (fs::weakly_canonical(fs::absolute(r.dir)) == fs::weakly_canonical(fs::absolute(dir))) {
-        throw ConfigError(fmt::format("{}: given twice (as {} and {})", dir, r.dir, dir));
+        throw ConfigError(fmt::format("{}: given twice (as {} and {})", dir, r.dir.string(), dir));
       }
     }
-    runs.push_back(read_compare_run(dir));
+    runs.emplace_back(run::read_map_run_stats(dir));
   }
   for (const CompareRun& r : runs) {
     std::vector<std::string> outputs = figures;
@@ -565,7 +428,7 @@ std::vector<CompareRun> read_compare_runs(const PlotCompareOptions& opt,
       if (is_inside(f, r.dir)) {
         throw ConfigError(fmt::format("--out {}: writes {} inside the run directory {}; write "
                                       "the comparison elsewhere",
-                                      opt.out, f, r.dir));
+                                      opt.out, f, r.dir.string()));
       }
     }
   }
@@ -579,7 +442,7 @@ void assign_groups(const PlotCompareOptions& opt, std::vector<CompareRun>& runs)
     throw ConfigError(fmt::format("--group {}: expected name or emitter", opt.group));
   }
   for (CompareRun& r : runs) {
-    r.group = opt.group == "emitter" ? r.emitter : strip_seed_suffix(r.name);
+    r.group = opt.group == "emitter" ? r.emitter : run::seed_group_name(r.name);
   }
   for (const std::string& l : opt.labels) {
     const std::size_t eq = l.find('=');
@@ -604,7 +467,7 @@ void assign_groups(const PlotCompareOptions& opt, std::vector<CompareRun>& runs)
       if (r.robot != "hexapod") {
         throw ConfigError(fmt::format("--paper: {} is a map of the {}; the paper's numbers are "
                                       "the hexapod's",
-                                      r.dir, r.robot));
+                                      r.dir.string(), r.robot));
       }
     }
   }
@@ -641,8 +504,8 @@ std::string compare_data_csv(const std::vector<CompareRun>& runs, bool any_cpu) 
     for (std::size_t i = 0; i < r.evaluations.size(); ++i) {
       const double s = any_cpu ? (r.cpu_s.empty() ? std::nan("") : r.cpu_s[i]) : r.elapsed_s[i];
       io::CsvRow row;
-      row.quoted(r.group).quoted(r.dir).add(r.evaluations[i]).general(100.0 * r.coverage[i], 6);
-      row.general(fitness_sum(r, i), 8).general(r.best[i], 8);
+      row.quoted(r.group).quoted(r.dir.string()).add(r.evaluations[i]).general(100.0 * r.coverage[i], 6);
+      row.general(r.fitness_sum(i), 8).general(r.best[i], 8);
       if (std::isnan(s)) {
         row.add("");
       } else {
@@ -652,19 +515,6 @@ std::string compare_data_csv(const std::vector<CompareRun>& runs, bool any_cpu) 
     }
   }
   return data.text();
-}
-
-/// The stats row of `r` at budget `at`: its last row with at most `at` evaluations, or nullopt
-/// when the run has not reached `at` (its last row has fewer) or has no row that early.
-std::optional<std::size_t> row_at(const CompareRun& r, std::int64_t at) {
-  if (r.evaluations.empty() || r.evaluations.back() < at) {
-    return std::nullopt;
-  }
-  const auto it = std::upper_bound(r.evaluations.begin(), r.evaluations.end(), at);
-  if (it == r.evaluations.begin()) {
-    return std::nullopt;
-  }
-  return static_cast<std::size_t>(it - r.evaluations.begin() - 1);
 }
 
 /// Prints the table (each run's last stats row, or with `at` its row at each budget) and
@@ -679,19 +529,19 @@ std::string print_compare_table(const std::vector<CompareRun>& runs,
                     "the table of ite plot compare");
   std::size_t width = 3;
   for (const CompareRun& r : runs) {
-    width = std::max(width, r.dir.size());
+    width = std::max(width, r.dir.string().size());
   }
   const auto print_row = [&](const CompareRun& r, std::size_t i, const std::string& at_text) {
     const std::string cpu_h = r.cpu_s.empty() ? "" : fmt::format("{:.4f}", r.cpu_s[i] / 3600.0);
     io::CsvRow row;
     row.add(at_text);
-    row.quoted(r.name).quoted(r.dir).quoted(r.group).quoted(r.emitter).add(r.generations[i]);
+    row.quoted(r.name).quoted(r.dir.string()).quoted(r.group).quoted(r.emitter).add(r.generations[i]);
     row.add(r.evaluations[i]).add(r.elites[i]).fixed(100.0 * r.coverage[i], 6);
-    row.fixed(fitness_sum(r, i), 4).fixed(r.best[i], 6).fixed(r.qd_score[i], 4);
+    row.fixed(r.fitness_sum(i), 4).fixed(r.best[i], 6).fixed(r.qd_score[i], 4);
     row.add(r.qd_score_offset).add(cpu_h).fixed(r.elapsed_s[i] / 3600.0, 4);
     csv.write(row);
-    fmt::print("{:<{}} {:>12} {:>8.1f}% {:>12.1f} {:>7.4g} {:>9}  {}\n", r.dir, width,
-               r.evaluations[i], 100.0 * r.coverage[i], fitness_sum(r, i), r.best[i],
+    fmt::print("{:<{}} {:>12} {:>8.1f}% {:>12.1f} {:>7.4g} {:>9}  {}\n", r.dir.string(), width,
+               r.evaluations[i], 100.0 * r.coverage[i], r.fitness_sum(i), r.best[i],
                cpu_h.empty() ? "-" : fmt::format("{:.3f}", r.cpu_s[i] / 3600.0), r.group);
   };
   const auto header = [&] {
@@ -709,7 +559,7 @@ std::string print_compare_table(const std::vector<CompareRun>& runs,
     fmt::print("at {} evaluations (each run's last stats row at or before):\n", n);
     header();
     for (const CompareRun& r : runs) {
-      if (const std::optional<std::size_t> i = row_at(r, n)) {
+      if (const std::optional<std::size_t> i = r.row_at(n)) {
         print_row(r, *i, std::to_string(n));
       } else {
         notes.push_back(fmt::format("{}: has not reached {} evaluations (its last stats row: {}), "

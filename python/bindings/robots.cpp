@@ -2,6 +2,7 @@
 // the checkpointed, resumable map run of a robot.
 
 #include <atomic>
+#include <cmath>
 #include <cstdint>
 #include <exception>
 #include <filesystem>
@@ -19,6 +20,7 @@
 #include "ite/core/error.hpp"
 #include "ite/robots/registry.hpp"
 #include "ite/run/map_run.hpp"
+#include "ite/run/run_stats.hpp"
 
 namespace ite::python {
 
@@ -314,6 +316,56 @@ point to reach (adaptation variant). Empty/None: the robot's default. Raises ite
 with the library's message for a bad value or a field that does not apply.)");
 
   m.def("robot_names", &robots::robot_names, "The robot names make_robot takes in this build.");
+
+  py::class_<run::MapRunStats>(m, "MapRunStats", R"(The progress of a map run as its folder records it (ite.read_map_run_stats).
+
+name, emitter, robot, qd_score_offset (and offset_source: 'map.toml', 'config.toml' or
+'default'); history: one record per generation of stats.csv (generation, evaluations, elites,
+coverage, best, mean, qd_score, fitness_sum = qd_score + elites * qd_score_offset, elapsed_s,
+cpu_s: NaN when the file has no complete cpu_s column, no_cpu_reason says why); row_at(n): the
+index of the last record with at most n evaluations, None when the run has not reached n.)")
+      .def_property_readonly("dir", [](const run::MapRunStats& s) { return s.dir; })
+      .def_readonly("name", &run::MapRunStats::name)
+      .def_readonly("emitter", &run::MapRunStats::emitter)
+      .def_readonly("robot", &run::MapRunStats::robot)
+      .def_readonly("qd_score_offset", &run::MapRunStats::qd_score_offset)
+      .def_readonly("offset_source", &run::MapRunStats::offset_source)
+      .def_readonly("no_cpu_reason", &run::MapRunStats::no_cpu_reason)
+      .def("row_at", &run::MapRunStats::row_at, py::arg("evaluations"))
+      .def("_history_columns",
+           [](const run::MapRunStats& s) {
+             py::dict d;
+             const auto ints = [](const std::vector<std::int64_t>& v) {
+               return py::array_t<std::int64_t>(static_cast<py::ssize_t>(v.size()), v.data());
+             };
+             std::vector<double> fitness_sum(s.size());
+             std::vector<double> cpu_s(s.size(), std::nan(""));
+             for (std::size_t i = 0; i < s.size(); ++i) {
+               fitness_sum[i] = s.fitness_sum(i);
+               cpu_s[i] = s.cpu_s.empty() ? cpu_s[i] : s.cpu_s[i];
+             }
+             d["generation"] = ints(s.generations);
+             d["evaluations"] = ints(s.evaluations);
+             d["elites"] = ints(s.elites);
+             d["coverage"] = vector_array(s.coverage);
+             d["best"] = vector_array(s.best);
+             d["mean"] = vector_array(s.mean);
+             d["qd_score"] = vector_array(s.qd_score);
+             d["fitness_sum"] = vector_array(fitness_sum);
+             d["elapsed_s"] = vector_array(s.elapsed_s);
+             d["cpu_s"] = vector_array(cpu_s);
+             return d;
+           })
+      .def("__len__", &run::MapRunStats::size)
+      .def("__repr__", [](const run::MapRunStats& s) {
+        return "ite.MapRunStats('" + s.dir.string() + "', " + std::to_string(s.size()) +
+               " generations, evaluations=" + std::to_string(s.evaluations.back()) + ")";
+      });
+
+  m.def("read_map_run_stats", &run::read_map_run_stats, py::arg("dir"),
+        "Reads DIR/stats.csv and the run's header (DIR/map.toml, else DIR/config.toml) as an "
+        "ite.MapRunStats; a run still going (or stopped before its first checkpoint) reads too. "
+        "Raises ite.ConfigError / ite.IoError naming the file (and line and column).");
 
   py::class_<MapRun>(m, "MapRun", R"(A checkpointed, resumable MAP-Elites run of a robot in a folder.
 

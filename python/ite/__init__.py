@@ -10,6 +10,8 @@ The C++ library of ite (src/ite) with numpy arrays in and out (docs/python.md):
 - robots: ``make_robot("hexapod", damage=["missing:3"], ...)`` (the arm, ``"mjcf:FILE.xml"``)
   and ``robot.evaluate(genomes, threads=...)`` in parallel; ``MapRun.create(dir, robot)`` /
   ``MapRun.resume(dir)`` and ``run.run(evaluations)`` for checkpointed map runs;
+  ``read_map_run_stats(dir)`` for a run's progress (``.history``, ``.to_pandas()``), to compare
+  runs as ``ite plot compare`` does;
 - adaptation: ``Mboa(map, ...)`` and the baselines ``RandomSearch``, ``BoNoPrior``,
   ``BoParams``, ``PolicyGradient`` with ``propose()`` / ``observe()`` / ``should_stop()``, and
   ``run_adaptation(adapter, robot)`` on a library robot or a Python callable
@@ -48,6 +50,7 @@ from ._ite import (  # noqa: F401
     Map,
     MapElites,
     MapRun,
+    MapRunStats,
     Mboa,
     MultiEmitter,
     NumericalError,
@@ -64,15 +67,17 @@ from ._ite import (  # noqa: F401
     _run_adaptation_robot,
     git_revision,
     make_robot,
+    read_map_run_stats,
     robot_names,
 )
 
 __all__ = [
     "IMPROVED", "NEW", "NOT_ADDED", "Adapter", "AdaptationResult", "BoNoPrior", "BoParams",
     "CmaMeEmitter", "ConfigError", "Cvt", "Emitter", "Error", "Grid", "IoError",
-    "IsoLineEmitter", "Map", "MapElites", "MapRun", "Mboa", "MultiEmitter", "NumericalError",
-    "PolicyGradient", "PolynomialEmitter", "Proposal", "RandomSearch", "Robot",
-    "SampledEmitter", "Selector", "SimError", "Evaluations", "make_robot", "robot_names",
+    "IsoLineEmitter", "Map", "MapElites", "MapRun", "MapRunStats", "Mboa", "MultiEmitter",
+    "NumericalError", "PolicyGradient", "PolynomialEmitter", "Proposal", "RandomSearch", "Robot",
+    "SampledEmitter", "Selector", "SimError", "Evaluations", "make_robot", "read_map_run_stats",
+    "robot_names",
     "run_adaptation", "plot",
 ]
 
@@ -192,6 +197,23 @@ def _map_run_create(out_dir, robot, threads=0, **spec):
 
 
 MapRun.create = staticmethod(_map_run_create)
+
+
+def _map_run_stats_history(self):
+    """One record per generation of the run's stats.csv: generation, evaluations, elites,
+    coverage, best, mean, qd_score, fitness_sum (qd_score + elites * qd_score_offset: the sum of
+    fitness over the elites), elapsed_s, cpu_s (NaN when the run has no complete cpu_s column)
+    (a numpy record array)."""
+    return _records(self._history_columns())
+
+
+def _map_run_stats_to_pandas(self):
+    """``history`` as a pandas DataFrame (needs pandas)."""
+    return _records_to_pandas(self.history)
+
+
+MapRunStats.history = property(_map_run_stats_history)
+MapRunStats.to_pandas = _map_run_stats_to_pandas
 
 
 # ---- adaptation ----

@@ -117,3 +117,47 @@ def test_ctrl_c_writes_a_checkpoint_and_raises(tmp_path):
     with ite.MapRun.resume(tmp_path / "run") as run:
         # a checkpoint of the generations complete when the signal came (not every 1000)
         assert run.evaluations >= batch and run.evaluations % batch == 0
+
+
+def test_run_stats_are_the_runs_stats_csv_and_its_map(tmp_path, cli):
+    import csv
+
+    total, _ = _budget()
+    seen = []
+    with ite.MapRun.create(tmp_path / "poly_s4", "arm", seed=SEED, checkpoint_every=2) as run:
+        assert run.run(total, threads=1, progress=seen.append)
+        final = run.map
+    s = ite.read_map_run_stats(tmp_path / "poly_s4")
+    assert (s.name, s.robot, s.emitter) == ("poly_s4", "arm", "polynomial")
+    assert s.offset_source == "map.toml" and s.qd_score_offset == -3.0  # the arm archive's
+    assert s.no_cpu_reason == ""
+    h = s.history
+    assert len(s) == len(h) == len(seen) == total // (total // 6)
+    # every column, against the file read with the csv module and what the progress saw
+    with open(tmp_path / "poly_s4" / "stats.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == len(h)
+    for name in ("generation", "evaluations", "elites"):
+        assert list(h[name]) == [int(r[name]) for r in rows]
+    for name in ("coverage", "best", "mean", "qd_score", "elapsed_s", "cpu_s"):
+        np.testing.assert_allclose(h[name], [float(r[name]) for r in rows], rtol=0, atol=1e-9)
+    assert list(h["evaluations"]) == [p["evaluations"] for p in seen]
+    # the fitness sum: the QD score with offset 0, the elites times their mean, and at the end
+    # the sum over the map's elites
+    np.testing.assert_allclose(h["fitness_sum"], h["elites"] * h["mean"], rtol=0, atol=1e-3)  # printed digits
+    assert h["fitness_sum"][-1] == pytest.approx(final.fitness.sum(), abs=1e-3)
+    # row_at: the last record within the budget, None past the run's end
+    for budget in range(0, total + 2, 37):
+        within = np.nonzero(h["evaluations"] <= budget)[0]
+        expected = int(within[-1]) if len(within) and budget <= total else None
+        assert s.row_at(budget) == expected, budget
+    df = s.to_pandas()
+    assert list(df["fitness_sum"]) == list(h["fitness_sum"])
+
+    with pytest.raises(ite.ConfigError, match="no stats.csv"):
+        ite.read_map_run_stats(tmp_path)
+    (tmp_path / "bad").mkdir()
+    header = (tmp_path / "poly_s4" / "stats.csv").read_text().splitlines()[0]
+    (tmp_path / "bad" / "stats.csv").write_text(header + "\n1,x\n")  # a row cut short
+    with pytest.raises(ite.Error, match=r"bad/stats.csv:2: 2 fields"):
+        ite.read_map_run_stats(tmp_path / "bad")
