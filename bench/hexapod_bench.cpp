@@ -11,6 +11,7 @@
 #include <mutex>
 #include <vector>
 
+#include "bench/cpu_spin_control.hpp"
 #include "ite/robots/hexapod/evaluator.hpp"
 #include "ite/robots/hexapod/model.hpp"
 #include "ite/sim/ode/ode_plant.hpp"
@@ -107,20 +108,7 @@ void BM_PhysicsOnlyReferenceSteps(benchmark::State& state) {
 }
 BENCHMARK(BM_PhysicsOnlyReferenceSteps)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-/// control for the scaling figures: pure arithmetic, nothing shared. If two of these do not run
-/// twice as fast as one, the machine (not ite) limits the 2-thread scaling.
-void BM_CpuSpinControl(benchmark::State& state) {
-  for (auto _ : state) {
-    double x = 0.0;
-    for (int i = 0; i < 20000000; ++i) {
-      x += static_cast<double>(i) * 1e-9;
-      benchmark::DoNotOptimize(x);
-    }
-  }
-  state.SetItemsProcessed(state.iterations());
-}
-BENCHMARK(BM_CpuSpinControl)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_CpuSpinControl)->Unit(benchmark::kMillisecond)->UseRealTime()->Threads(2);
+// BM_CpuSpinControl: bench/cpu_spin_control.hpp
 
 }  // namespace
 

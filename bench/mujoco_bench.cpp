@@ -14,6 +14,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "bench/cpu_spin_control.hpp"
 #include "ite/robots/hexapod/evaluator.hpp"
 #include "ite/robots/hexapod/model.hpp"
 #include "ite/sim/mujoco/bare_loop.hpp"
@@ -118,20 +119,7 @@ void BM_MujocoBareStepLoop(benchmark::State& state) {
 
 BENCHMARK(BM_MujocoBareStepLoop)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-/// control for the scaling figures (as in hexapod_bench): pure arithmetic, nothing shared
-void BM_CpuSpinControl(benchmark::State& state) {
-  for (auto _ : state) {
-    double x = 0.0;
-    for (int i = 0; i < 20000000; ++i) {
-      x += static_cast<double>(i) * 1e-9;
-      benchmark::DoNotOptimize(x);
-    }
-  }
-  state.SetItemsProcessed(state.iterations());
-}
-
-BENCHMARK(BM_CpuSpinControl)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_CpuSpinControl)->Unit(benchmark::kMillisecond)->UseRealTime()->Threads(2);
+// BM_CpuSpinControl: bench/cpu_spin_control.hpp
 
 }  // namespace
 

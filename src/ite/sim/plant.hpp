@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <span>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -71,6 +73,51 @@ struct StepResult {
 struct ContactFlags {
   bool base_touched_ground{false};
   bool limbs_collided{false};
+};
+
+/// What a plant's last `step()` found about contacts, as the ODE and MuJoCo plants keep it: the
+/// flags, whether each limb's foot touched the ground and the force on each foot.
+class ContactRecord {
+ public:
+  /// one slot per limb (at least one), all clear
+  void resize(int num_limbs) {
+    contact_.assign(static_cast<std::size_t>(std::max(num_limbs, 1)), 0);
+    force_.assign(contact_.size(), Eigen::Vector3d::Zero());
+    flags = {};
+  }
+  /// the start of a step: flags and foot contacts cleared (forces are cleared when collected)
+  void start_step() {
+    flags = {};
+    std::fill(contact_.begin(), contact_.end(), 0);
+  }
+  void clear_forces() { std::fill(force_.begin(), force_.end(), Eigen::Vector3d::Zero()); }
+  /// everything cleared (a reset)
+  void clear() {
+    start_step();
+    clear_forces();
+  }
+  void set_contact(int limb_index) { contact_[static_cast<std::size_t>(limb_index)] = 1; }
+  void add_force(int limb_index, const Eigen::Vector3d& f) {
+    force_[static_cast<std::size_t>(limb_index)] += f;
+  }
+  /// @returns false for a limb index out of range
+  [[nodiscard]] bool in_contact(int limb_index) const {
+    return limb_index >= 0 && static_cast<std::size_t>(limb_index) < contact_.size()
+           && contact_[static_cast<std::size_t>(limb_index)] != 0;
+  }
+  /// @returns zero for a limb index out of range
+  [[nodiscard]] Eigen::Vector3d force(int limb_index) const {
+    if (limb_index < 0 || static_cast<std::size_t>(limb_index) >= force_.size()) {
+      return Eigen::Vector3d::Zero();
+    }
+    return force_[static_cast<std::size_t>(limb_index)];
+  }
+
+  ContactFlags flags;
+
+ private:
+  std::vector<char> contact_;
+  std::vector<Eigen::Vector3d> force_;
 };
 
 /// The mutable simulation of one robot (the Data of the Model/Data split): one per thread.

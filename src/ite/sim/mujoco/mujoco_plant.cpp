@@ -112,8 +112,7 @@ class MujocoPlant final : public Plant {
     applied_.assign(nj, 0.0);
     omega_.assign(nj, 0.0);
     pending_angles_.assign(nj, 0.0);
-    foot_contact_.assign(static_cast<std::size_t>(std::max(model_.num_limbs, 1)), 0);
-    foot_force_.assign(foot_contact_.size(), Eigen::Vector3d::Zero());
+    record_.resize(model_.num_limbs);
     mj_resetData(m_, d_);
     mj_forward(m_, d_);
     mj_copyData(initial_, m_, d_);
@@ -139,10 +138,8 @@ class MujocoPlant final : public Plant {
   void reset() override {
     mj_copyData(d_, m_, initial_);
     broken_ = false;
-    flags_ = {};
+    record_.clear();
     gravity_scale_ = 1.0;
-    std::fill(foot_contact_.begin(), foot_contact_.end(), 0);
-    std::fill(foot_force_.begin(), foot_force_.end(), Eigen::Vector3d::Zero());
     std::fill(targets_.begin(), targets_.end(), 0.0);
     std::fill(torques_.begin(), torques_.end(), 0.0);
     read_angles();
@@ -157,8 +154,7 @@ class MujocoPlant final : public Plant {
     if (broken_) {
       return {false, "the plant failed at an earlier step and needs reset()"};
     }
-    flags_ = {};
-    std::fill(foot_contact_.begin(), foot_contact_.end(), 0);
+    record_.start_step();
     const long n = std::max(1L, std::lround(dt_s / m_->opt.timestep));
     update_servo_velocities();
     for (long s = 0; s < n; ++s) {
@@ -234,21 +230,11 @@ class MujocoPlant final : public Plant {
     return base_orientation() * Eigen::Vector3d(v[0], v[1], v[2]);
   }
 
-  const ContactFlags& flags() const override { return flags_; }
+  const ContactFlags& flags() const override { return record_.flags; }
 
-  bool foot_in_contact(int limb_index) const override {
-    if (limb_index < 0 || limb_index >= model_.num_limbs) {
-      return false;
-    }
-    return foot_contact_[static_cast<std::size_t>(limb_index)] != 0;
-  }
+  bool foot_in_contact(int limb_index) const override { return record_.in_contact(limb_index); }
 
-  Eigen::Vector3d foot_force(int limb_index) const override {
-    if (limb_index < 0 || limb_index >= model_.num_limbs) {
-      return Eigen::Vector3d::Zero();
-    }
-    return foot_force_[static_cast<std::size_t>(limb_index)];
-  }
+  Eigen::Vector3d foot_force(int limb_index) const override { return record_.force(limb_index); }
 
   double joint_angle(int joint_index) const override {
     return angles_.at(static_cast<std::size_t>(joint_index));
@@ -304,7 +290,7 @@ class MujocoPlant final : public Plant {
       const GeomInfo& g2 = geoms_[static_cast<std::size_t>(con.geom2)];
       if (g1.robot && g2.robot) {
         if (g1.limb_index >= 0 && g2.limb_index >= 0 && g1.limb_index != g2.limb_index) {
-          flags_.limbs_collided = true;
+          record_.flags.limbs_collided = true;
         }
         continue;
       }
@@ -313,9 +299,9 @@ class MujocoPlant final : public Plant {
         continue;
       }
       if (robot.limb_index < 0) {
-        flags_.base_touched_ground = true;
+        record_.flags.base_touched_ground = true;
       } else if (robot.is_foot && mark_feet) {
-        foot_contact_[static_cast<std::size_t>(robot.limb_index)] = 1;
+        record_.set_contact(robot.limb_index);
       }
     }
   }
@@ -371,7 +357,7 @@ class MujocoPlant final : public Plant {
   }
 
   void collect_forces() {
-    std::fill(foot_force_.begin(), foot_force_.end(), Eigen::Vector3d::Zero());
+    record_.clear_forces();
     for (int c = 0; c < d_->ncon; ++c) {
       const mjContact& con = d_->contact[c];
       if (con.exclude != 0 || (con.geom1 != ground_ && con.geom2 != ground_)) {
@@ -390,7 +376,7 @@ class MujocoPlant final : public Plant {
         world += f[static_cast<std::size_t>(k)]
                  * Eigen::Vector3d(con.frame[3 * k], con.frame[3 * k + 1], con.frame[3 * k + 2]);
       }
-      foot_force_[static_cast<std::size_t>(g.limb_index)] += (other == con.geom2) ? world : -world;
+      record_.add_force(g.limb_index, (other == con.geom2) ? world : -world);
     }
   }
 
@@ -427,9 +413,7 @@ class MujocoPlant final : public Plant {
   std::vector<double> applied_;
   std::vector<double> omega_;           // the position loop's velocity, per joint
   std::vector<double> pending_angles_;  // read at this step's start, used at the next
-  std::vector<char> foot_contact_;
-  std::vector<Eigen::Vector3d> foot_force_;
-  ContactFlags flags_;
+  ContactRecord record_;
   double gravity_scale_{1.0};
   bool record_forces_{false};
   bool broken_{false};

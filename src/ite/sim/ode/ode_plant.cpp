@@ -54,8 +54,7 @@ class OdePlant final : public Plant {
     torques_.resize(nj, 0.0);
     motor_feedback_.resize(nj);
     targets_.assign(static_cast<std::size_t>(model_.num_channels), 0.0);
-    foot_contact_.assign(static_cast<std::size_t>(std::max(model_.num_limbs, 1)), 0);
-    foot_force_.assign(foot_contact_.size(), Eigen::Vector3d::Zero());
+    record_.resize(model_.num_limbs);
     contacts_.resize(static_cast<std::size_t>(config_.max_contacts_per_pair));
     contact_feedback_.resize(nb * contacts_.size());
     feedback_body_.resize(contact_feedback_.size(), 0);
@@ -105,9 +104,7 @@ class OdePlant final : public Plant {
       build_robot();
     }
     set_gravity_scale(1.0);
-    flags_ = {};
-    std::fill(foot_contact_.begin(), foot_contact_.end(), 0);
-    std::fill(foot_force_.begin(), foot_force_.end(), Eigen::Vector3d::Zero());
+    record_.clear();
     std::fill(targets_.begin(), targets_.end(), 0.0);
     std::fill(angles_.begin(), angles_.end(), 0.0);
     std::fill(torques_.begin(), torques_.end(), 0.0);
@@ -124,8 +121,7 @@ class OdePlant final : public Plant {
     }
     // flags are cleared at the start of every robot step, then the servos read the angle ODE
     // computed at the previous step (single precision, as in the 2015 code)
-    flags_ = {};
-    std::fill(foot_contact_.begin(), foot_contact_.end(), 0);
+    record_.start_step();
     update_servos();
     num_feedback_used_ = 0;
 
@@ -184,21 +180,11 @@ class OdePlant final : public Plant {
     return {q[0], q[1], q[2], q[3]};
   }
 
-  const ContactFlags& flags() const override { return flags_; }
+  const ContactFlags& flags() const override { return record_.flags; }
 
-  bool foot_in_contact(int limb_index) const override {
-    if (limb_index < 0 || limb_index >= model_.num_limbs) {
-      return false;
-    }
-    return foot_contact_[static_cast<std::size_t>(limb_index)] != 0;
-  }
+  bool foot_in_contact(int limb_index) const override { return record_.in_contact(limb_index); }
 
-  Eigen::Vector3d foot_force(int limb_index) const override {
-    if (limb_index < 0 || limb_index >= model_.num_limbs) {
-      return Eigen::Vector3d::Zero();
-    }
-    return foot_force_[static_cast<std::size_t>(limb_index)];
-  }
+  Eigen::Vector3d foot_force(int limb_index) const override { return record_.force(limb_index); }
 
   double joint_angle(int joint_index) const override {
     return angles_.at(static_cast<std::size_t>(joint_index));
@@ -233,11 +219,11 @@ class OdePlant final : public Plant {
       // robot against robot: nothing within a limb or between the base and a limb; limb
       // against limb creates no contact joint but raises the collision flag
       if (i1->limb_index < 0 || i2->limb_index < 0 || i1->limb_index == i2->limb_index
-          || flags_.limbs_collided) {
+          || record_.flags.limbs_collided) {
         return;
       }
       if (dCollide(o1, o2, 1, &contacts_[0].geom, sizeof(dContact)) > 0) {
-        flags_.limbs_collided = true;
+        record_.flags.limbs_collided = true;
       }
       return;
     }
@@ -251,10 +237,10 @@ class OdePlant final : public Plant {
       return;
     }
     if (robot->limb_index < 0) {
-      flags_.base_touched_ground = true;
+      record_.flags.base_touched_ground = true;
     }
     if (robot->is_foot) {
-      foot_contact_[static_cast<std::size_t>(robot->limb_index)] = 1;
+      record_.set_contact(robot->limb_index);
     }
     const dBodyID b1 = dGeomGetBody(o1);
     const dBodyID b2 = dGeomGetBody(o2);
@@ -301,12 +287,12 @@ class OdePlant final : public Plant {
   }
 
   void collect_forces() {
-    std::fill(foot_force_.begin(), foot_force_.end(), Eigen::Vector3d::Zero());
+    record_.clear_forces();
     for (int k = 0; k < num_feedback_used_; ++k) {
       const auto slot = static_cast<std::size_t>(k);
       const dJointFeedback& fb = contact_feedback_[slot];
       const Eigen::Vector3d f = feedback_is_first_[slot] != 0 ? to_eigen(fb.f1) : to_eigen(fb.f2);
-      foot_force_[static_cast<std::size_t>(feedback_body_[slot])] += f;
+      record_.add_force(feedback_body_[slot], f);
     }
     for (std::size_t j = 0; j < motors_.size(); ++j) {
       dVector3 axis;
@@ -520,15 +506,13 @@ class OdePlant final : public Plant {
   std::vector<double> torques_;
   std::vector<dJointFeedback> motor_feedback_;
   std::vector<double> targets_;
-  std::vector<char> foot_contact_;
-  std::vector<Eigen::Vector3d> foot_force_;
   std::vector<dContact> contacts_;
   std::vector<dJointFeedback> contact_feedback_;
   std::vector<int> feedback_body_;
   std::vector<char> feedback_is_first_;
   int num_feedback_used_{0};
   std::vector<BodyState> initial_;
-  ContactFlags flags_;
+  ContactRecord record_;
   bool record_forces_{false};
   bool broken_{false};
   int num_warnings_{0};
