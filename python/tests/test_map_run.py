@@ -1,7 +1,9 @@
 """ite.MapRun: a checkpointed map run of a library robot (the arm: cheap) resumed in two parts
 ends with the map of an uninterrupted run, and with the map of `ite map --robot arm` for the same
 seed and budget."""
+import math
 import os
+import re
 import subprocess
 
 import numpy as np
@@ -161,3 +163,55 @@ def test_run_stats_are_the_runs_stats_csv_and_its_map(tmp_path, cli):
     (tmp_path / "bad" / "stats.csv").write_text(header + "\n1,x\n")  # a row cut short
     with pytest.raises(ite.Error, match=r"bad/stats.csv:2: 2 fields"):
         ite.read_map_run_stats(tmp_path / "bad")
+
+
+def test_map_projection_recovers_exact_curves(tmp_path, capsys):
+    """scripts/map_projection.py on a run whose curves are exactly its model's: coverage
+    0.1 + 0.05 ln(n / 1000), fitness sum 2 n^0.7, best 0.1 n^0.2; it must give back the slopes,
+    the values at a budget and the budgets for a goal in closed form."""
+    import importlib.util
+
+    from conftest import SOURCE_DIR
+
+    spec = importlib.util.spec_from_file_location(
+        "map_projection", os.path.join(SOURCE_DIR, "scripts", "map_projection.py"))
+    proj = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(proj)
+
+    run = tmp_path / "exact_s1"
+    run.mkdir()
+    offset = -1.0  # the default when neither map.toml nor config.toml says
+    lines = ["generation,evaluations,batch_size,invalid,new,improved,elites,coverage,best,mean,"
+             "qd_score,elapsed_s"]
+    for g in range(1, 101):
+        n = 1000 * g
+        cov = 0.1 + 0.05 * math.log(n / 1000)
+        fsum = 2 * n ** 0.7
+        elites = 1000 + g  # any count: the fitness sum comes from qd_score and the offset
+        lines.append(f"{g},{n},1000,0,1,1,{elites},{cov!r},{0.1 * n ** 0.2!r},"
+                     f"{fsum / elites!r},{fsum - offset * elites!r},1.0")
+    (run / "stats.csv").write_text("\n".join(lines) + "\n")
+    assert proj.main([str(run), "--from", "1000", "--at", "200000",
+                      "--goal", "0.5", "3.0", "50000"]) == 0
+    out = capsys.readouterr().out
+    assert "coverage +5.0 points per e-fold; fitness sum ~ evals^0.70; best ~ evals^0.200" in out
+
+    def numbers(pattern):
+        m = re.search(pattern, out)
+        assert m, (pattern, out)
+        return [float(g.replace(",", "")) for g in m.groups()]
+
+    at = 200000
+    cov, fsum, best = numbers(r"at   200,000: coverage (\d+) %, fitness sum ([\d,]+), best "
+                              r"([\d.]+)")
+    assert cov == round(100 * (0.1 + 0.05 * math.log(at / 1000)))
+    assert fsum == pytest.approx(2 * at ** 0.7, abs=1)
+    assert best == pytest.approx(0.1 * at ** 0.2, abs=0.006)
+    cov_n, sum_n, best_n = numbers(r"coverage 50 %: ([\d,]+); fitness sum 50,000: ([\d,]+); "
+                                   r"best 3: ([\d,]+)")
+    assert cov_n == pytest.approx(1000 * math.exp((0.5 - 0.1) / 0.05), rel=1e-6)
+    assert sum_n == pytest.approx((50000 / 2) ** (1 / 0.7), rel=1e-6)
+    assert best_n == pytest.approx((3.0 / 0.1) ** (1 / 0.2), rel=1e-6)
+    # too few rows to fit: an error naming the run, no traceback
+    assert proj.main([str(run), "--from", "99500"]) == 2
+    assert "exact_s1: 1 stats rows between 99500" in capsys.readouterr().err
