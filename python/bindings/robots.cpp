@@ -339,11 +339,11 @@ index of the last record with at most n evaluations, None when the run has not r
                return py::array_t<std::int64_t>(static_cast<py::ssize_t>(v.size()), v.data());
              };
              std::vector<double> fitness_sum(s.size());
-             std::vector<double> cpu_s(s.size(), std::nan(""));
              for (std::size_t i = 0; i < s.size(); ++i) {
                fitness_sum[i] = s.fitness_sum(i);
-               cpu_s[i] = s.cpu_s.empty() ? cpu_s[i] : s.cpu_s[i];
              }
+             const std::vector<double> cpu_s =
+                 s.cpu_s.empty() ? std::vector<double>(s.size(), std::nan("")) : s.cpu_s;
              d["generation"] = ints(s.generations);
              d["evaluations"] = ints(s.evaluations);
              d["elites"] = ints(s.elites);
