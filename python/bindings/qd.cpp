@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <initializer_list>
 #include <limits>
 #include <memory>
@@ -11,12 +12,10 @@
 #include <utility>
 #include <vector>
 
-#include <Eigen/Core>
-
 #include "bindings/common.hpp"
 #include "ite/core/error.hpp"
-#include "ite/qd/cma_es.hpp"
 #include "ite/qd/cma_me_emitter.hpp"
+#include "ite/qd/emitter_config.hpp"
 #include "ite/qd/iso_line_emitter.hpp"
 #include "ite/qd/map_elites.hpp"
 #include "ite/qd/multi_emitter.hpp"
@@ -60,11 +59,14 @@ qd::SelectorConfig selector_of(const py::object& selector) {
   throw py::type_error("selector: expected 'uniform', 'curiosity' or an ite.Selector");
 }
 
-std::string selector_text(const qd::SelectorConfig& s) {
-  if (s.kind == qd::ParentSelector::kUniform) {
-    return "";
-  }
-  return ", selector=curiosity, tournament_size=" + std::to_string(s.tournament_size);
+// The text the library's map header gives one emitter of these settings (the CLI's too).
+std::string spec_text(const std::string& type, const qd::SelectorConfig& selector,
+                      const std::function<void(qd::EmitterSpec&)>& settings) {
+  qd::EmitterSpec spec;
+  spec.type = type;
+  spec.selector = selector;
+  settings(spec);
+  return qd::describe_emitter_spec(spec);
 }
 
 class SampledSpec final : public EmitterSpec {
@@ -74,8 +76,7 @@ class SampledSpec final : public EmitterSpec {
     return std::make_unique<qd::SampledEmitter>(c_);
   }
   [[nodiscard]] std::string describe() const override {
-    return "sampled(num_values=" + std::to_string(c_.num_values) + ", mutation_rate=" +
-           real_text(c_.mutation_rate) + selector_text(c_.selector) + ")";
+    return spec_text("sampled", c_.selector, [&](qd::EmitterSpec& e) { e.sampled = c_; });
   }
   [[nodiscard]] std::size_t genome_dim() const override { return c_.genome_dim; }
   [[nodiscard]] const qd::SampledEmitterConfig& config() const { return c_; }
@@ -91,8 +92,7 @@ class PolynomialSpec final : public EmitterSpec {
     return std::make_unique<qd::PolynomialMutationEmitter>(c_);
   }
   [[nodiscard]] std::string describe() const override {
-    return "polynomial(eta=" + real_text(c_.eta) + ", mutation_rate=" +
-           real_text(c_.mutation_rate) + selector_text(c_.selector) + ")";
+    return spec_text("polynomial", c_.selector, [&](qd::EmitterSpec& e) { e.polynomial = c_; });
   }
   [[nodiscard]] std::size_t genome_dim() const override { return c_.genome_dim; }
   [[nodiscard]] const qd::PolynomialEmitterConfig& config() const { return c_; }
@@ -108,8 +108,7 @@ class IsoLineSpec final : public EmitterSpec {
     return std::make_unique<qd::IsoLineEmitter>(c_);
   }
   [[nodiscard]] std::string describe() const override {
-    return "iso_line(iso_stddev=" + real_text(c_.iso_stddev) + ", line_stddev=" +
-           real_text(c_.line_stddev) + selector_text(c_.selector) + ")";
+    return spec_text("iso_line", c_.selector, [&](qd::EmitterSpec& e) { e.iso_line = c_; });
   }
   [[nodiscard]] std::size_t genome_dim() const override { return c_.genome_dim; }
   [[nodiscard]] const qd::IsoLineEmitterConfig& config() const { return c_; }
@@ -155,11 +154,10 @@ class CmaMeSpec final : public EmitterSpec {
     return std::make_unique<qd::MultiEmitter>(qd::MultiEmitterConfig{}, std::move(many));
   }
   [[nodiscard]] std::string describe() const override {
-    const qd::CmaEs probe(c_.cma_es(),
-                          Eigen::VectorXd::Zero(static_cast<Eigen::Index>(c_.genome_dim)));
-    return "cma_me(sigma0=" + real_text(c_.sigma0) + ", lambda=" + std::to_string(probe.lambda()) +
-           qd::describe_cma_me_options(c_) + ")" +
-           (num_emitters_ > 1 ? " x " + std::to_string(num_emitters_) : "");
+    return spec_text("cma_me", qd::SelectorConfig{}, [&](qd::EmitterSpec& e) {
+      e.cma_me = c_;
+      e.num_emitters = num_emitters_;
+    });
   }
   [[nodiscard]] std::size_t genome_dim() const override { return c_.genome_dim; }
   [[nodiscard]] const qd::CmaMeEmitterConfig& config() const { return c_; }
@@ -198,23 +196,11 @@ class MultiSpec final : public EmitterSpec {
     return std::make_unique<qd::MultiEmitter>(c_, std::move(kids));
   }
   [[nodiscard]] std::string describe() const override {
-    std::string allocation = qd::to_string(c_.allocation);
-    if (c_.allocation == qd::Allocation::kBandit) {
-      allocation += " num_active=" + std::to_string(c_.num_active) + " exploration=" +
-                    real_text(c_.exploration);
-    } else if (!c_.shares.empty()) {
-      allocation += " shares=";
-      for (std::size_t k = 0; k < c_.shares.size(); ++k) {
-        allocation += k == 0 ? "" : ":";
-        allocation += real_text(c_.shares[k]);
-      }
-    }
-    std::string kids;
+std::vector<std::string> kids;
     for (const auto& child : children_) {
-      kids += kids.empty() ? "" : ", ";
-      kids += child->describe();
+      kids.push_back(child->describe());
     }
-    return "multi(" + allocation + ": " + kids + ")";
+    return qd::describe_multi_emitter(c_, kids);
   }
   [[nodiscard]] std::size_t genome_dim() const override { return children_.front()->genome_dim(); }
   [[nodiscard]] const qd::MultiEmitterConfig& config() const { return c_; }

@@ -1,5 +1,6 @@
 """MAP-Elites ask/tell from Python equals the C++ run (reference_run.cpp) for the same seed,
 for every emitter; state()/restore() continue exactly; the archive as a Map."""
+import os
 import pickle
 
 import numpy as np
@@ -91,3 +92,38 @@ def test_cvt_cells_and_centroids():
     pts = np.random.default_rng(0).uniform(-1, 1, (100, 2))
     np.testing.assert_array_equal(c.index_of(pts), same.index_of(pts))
     assert c.index_of(np.array([np.nan, 0.0])) == -1
+
+
+def _cli_emitter_text(run):
+    """The emitter `ite map` recorded in a committed run's header (data/map_building/runs)."""
+    from conftest import SOURCE_DIR
+
+    path = os.path.join(SOURCE_DIR, "data", "map_building", "runs", run, "map.toml")
+    with open(path, encoding="utf-8") as f:
+        for line in f:
+            if line.startswith("emitter = "):
+                return line.split("=", 1)[1].strip().strip("'")
+    raise AssertionError(f"{path}: no emitter line")
+
+
+def _config_emitters():
+    """The emitters of data/map_building/configs/*.toml, made from Python."""
+    iso_c = ite.IsoLineEmitter(iso_stddev=0.01, line_stddev=0.2, selector="curiosity")
+    cma = ite.CmaMeEmitter(sigma0=0.1, num_emitters=14)
+    return {
+        "sampled_s1": ite.SampledEmitter(),
+        "iso_line_s1": ite.IsoLineEmitter(iso_stddev=0.01, line_stddev=0.2),
+        "cma_me_s1": ite.CmaMeEmitter(sigma0=0.1, num_emitters=28),
+        "iso_cma_fixed_s1": ite.MultiEmitter([iso_c, cma], shares=[1, 1]),
+        "iso_cma_bandit_s1": ite.MultiEmitter([iso_c, cma], allocation="bandit", num_active=1,
+                                              exploration=1.0),
+        "iso_cma_opt_s1": ite.MultiEmitter(
+            [iso_c, cma, ite.CmaMeEmitter(sigma0=0.1, lambda_=40, ranker="objective",
+                                          start="best")], shares=[0.45, 0.45, 0.1]),
+    }
+
+
+@pytest.mark.parametrize("run", sorted(_config_emitters()))
+def test_python_emitters_record_the_cli_text(run):
+    # the same settings made from Python and by `ite map --config` give a map the same emitter
+    assert _config_emitters()[run].describe() == _cli_emitter_text(run)

@@ -81,6 +81,38 @@ TEST(EmitterConfigTest, MultiRunsItsChildrenSideBySide) {
   EXPECT_NE(dynamic_cast<MultiEmitter*>(make_emitter(c, 36, kBatch).get()), nullptr);
 }
 
+TEST(EmitterConfigTest, ThePiecesAssembleTheWholeDescription) {
+  // the optimizer run's emitter set (data/map_building/configs/iso_cma_opt.toml)
+  EmitterConfig c;
+  c.spec.type = "multi";
+  c.multi.shares = {0.45, 0.45, 0.1};
+  c.children.resize(3);
+  c.children[0].type = "iso_line";
+  c.children[0].selector.kind = ParentSelector::kCuriosity;
+  c.children[1].type = "cma_me";
+  c.children[1].num_emitters = 14;
+  c.children[2].type = "cma_me";
+  c.children[2].cma_me.ranker = CmaMeRanker::kObjective;
+  c.children[2].cma_me.start = CmaMeStart::kBestElite;
+  c.children[2].cma_me.lambda = 40;
+  ASSERT_NO_THROW(c.validate());
+  std::vector<std::string> kids;
+  for (const EmitterSpec& child : c.children) {
+    kids.push_back(describe_emitter_spec(child));
+  }
+  EXPECT_EQ(kids[0], "iso_line(iso_stddev=0.01, line_stddev=0.2, selector=curiosity, "
+                     "tournament_size=2)");
+  EXPECT_EQ(kids[1], "cma_me(sigma0=0.1, lambda=14) x 14");
+  EXPECT_EQ(kids[2], "cma_me(sigma0=0.1, lambda=40, ranker=objective, start=best)");
+  EXPECT_EQ(describe_multi_emitter(c.multi, kids), describe_emitter(c, kBatch));
+  // a single emitter: the spec's text is the whole text, the paper's sampled one included
+  EmitterConfig paper;
+  EXPECT_EQ(describe_emitter_spec(paper.spec), "sampled");
+  EXPECT_EQ(describe_emitter_spec(paper.spec), describe_emitter(paper, kBatch));
+  EXPECT_THAT([&] { (void)describe_emitter_spec(c.spec); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("describe_multi_emitter")));
+}
+
 TEST(EmitterConfigTest, BadSettingsNameTheFieldAndTheExpectation) {
   const auto refused = [](const EmitterConfig& c, const std::string& message) {
     EXPECT_THAT([&] { c.validate(); }, ThrowsMessage<ConfigError>(HasSubstr(message))) << message;

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
 #include "ite/qd/cma_es.hpp"
 
@@ -133,25 +134,40 @@ std::unique_ptr<Emitter> make_emitter(const EmitterConfig& c, std::size_t genome
   return std::make_unique<MultiEmitter>(c.multi, std::move(children));
 }
 
+std::string describe_emitter_spec(const EmitterSpec& spec) {
+  ITE_CHECK(spec.type != "multi",
+            "describe_emitter_spec: a 'multi' spec is described by describe_multi_emitter");
+  return describe_single(spec, /*batch_size=*/0, /*top_level=*/false);
+}
+
+std::string describe_multi_emitter(const MultiEmitterConfig& multi,
+                                   const std::vector<std::string>& children) {
+  std::string allocation = to_string(multi.allocation);
+  if (multi.allocation == Allocation::kBandit) {
+    allocation +=
+        fmt::format(" num_active={} exploration={}", multi.num_active, multi.exploration);
+  } else if (!multi.shares.empty()) {
+    allocation += " shares=";
+    for (std::size_t k = 0; k < multi.shares.size(); ++k) {
+      allocation += fmt::format("{}{}", k == 0 ? "" : ":", multi.shares[k]);
+    }
+  }
+  std::string kids;
+  for (const std::string& child : children) {
+    kids += (kids.empty() ? "" : ", ") + child;
+  }
+  return fmt::format("multi({}: {})", allocation, kids);
+}
+
 std::string describe_emitter(const EmitterConfig& c, std::size_t batch_size) {
   if (c.spec.type != "multi") {
     return describe_single(c.spec, batch_size, /*top_level=*/true);
   }
-  std::string allocation = to_string(c.multi.allocation);
-  if (c.multi.allocation == Allocation::kBandit) {
-    allocation += fmt::format(" num_active={} exploration={}", c.multi.num_active,
-                              c.multi.exploration);
-  } else if (!c.multi.shares.empty()) {
-    allocation += " shares=";
-    for (std::size_t k = 0; k < c.multi.shares.size(); ++k) {
-      allocation += fmt::format("{}{}", k == 0 ? "" : ":", c.multi.shares[k]);
-    }
-  }
-  std::string kids;
+  std::vector<std::string> kids;
   for (const EmitterSpec& child : c.children) {
-    kids += (kids.empty() ? "" : ", ") + describe_single(child, batch_size, /*top_level=*/false);
+    kids.push_back(describe_single(child, batch_size, /*top_level=*/false));
   }
-  return fmt::format("multi({}: {})", allocation, kids);
+  return describe_multi_emitter(c.multi, kids);
 }
 
 }  // namespace ite::qd

@@ -103,4 +103,13 @@ void visit_fields(Archive& a, EmitterConfig& c) {
 ///          "multi(bandit num_active=1 exploration=1: iso_line(...), cma_me(...))"
 [[nodiscard]] std::string describe_emitter(const EmitterConfig& config, std::size_t batch_size);
 
+/// The pieces of describe_emitter, for callers that assemble emitters one by one (the Python
+/// bindings), so that a map records the same text for the same settings however it was made.
+/// @returns one emitter's text; a cma_me spec with num_emitters = N > 1 ends in " x N" (0 counts
+///          as 1); a spec of type "multi" is not one emitter (ite::Error)
+[[nodiscard]] std::string describe_emitter_spec(const EmitterSpec& spec);
+/// @returns a multi-emitter's text from its sharing and its children's texts, in order
+[[nodiscard]] std::string describe_multi_emitter(const MultiEmitterConfig& multi,
+                                                 const std::vector<std::string>& children);
+
 }  // namespace ite::qd
