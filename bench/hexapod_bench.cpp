@@ -4,14 +4,15 @@
 // BM_PhysicsOnly: the same number of plant steps with constant targets and no controller,
 // sensing or bookkeeping: the ratio of the two is our overhead on top of the physics.
 // The ->Threads(2) variants give the 2-thread scaling (one evaluator per thread).
-#include <benchmark/benchmark.h>
-
 #include <array>
 #include <memory>
 #include <mutex>
 #include <vector>
 
+#include <benchmark/benchmark.h>
+
 #include "bench/cpu_spin_control.hpp"
+#include "bench/hexapod_inputs.hpp"
 #include "ite/robots/hexapod/evaluator.hpp"
 #include "ite/robots/hexapod/model.hpp"
 #include "ite/sim/ode/ode_plant.hpp"
@@ -20,24 +21,6 @@ namespace hx = ite::robots::hexapod;
 
 namespace {
 
-const ite::sim::RobotModel& model() {
-  static const ite::sim::RobotModel m = hx::build_model(hx::HexapodParams{}, hx::Damage{});
-  return m;
-}
-
-std::vector<std::array<double, hx::kNumParams>> random_controllers() {
-  // a fixed, dependency-free sequence on the 21-value grid (a linear congruential generator)
-  std::vector<std::array<double, hx::kNumParams>> out(32);
-  std::uint64_t x = 20261212;
-  for (auto& p : out) {
-    for (double& v : p) {
-      x = x * 6364136223846793005ULL + 1442695040888963407ULL;
-      v = static_cast<double>((x >> 33) % 21) / 20.0;
-    }
-  }
-  return out;
-}
-
 /// one evaluator per benchmark thread, built outside the timed region
 hx::HexapodEvaluator& evaluator_for(int thread_index) {
   static std::mutex mutex;
@@ -45,8 +28,8 @@ hx::HexapodEvaluator& evaluator_for(int thread_index) {
   const std::lock_guard<std::mutex> lock(mutex);
   auto& e = evaluators.at(static_cast<std::size_t>(thread_index));
   if (!e) {
-    e = std::make_unique<hx::HexapodEvaluator>(model(), ite::sim::WorldConfig{},
-                                               hx::EvalConfig{});
+    e = std::make_unique<hx::HexapodEvaluator>(ite::bench::intact_hexapod(),
+                                               ite::sim::WorldConfig{}, hx::EvalConfig{});
   }
   return *e;
 }
@@ -59,11 +42,12 @@ void BM_EvaluationReference(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations());
 }
+
 BENCHMARK(BM_EvaluationReference)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_EvaluationRandom(benchmark::State& state) {
   hx::HexapodEvaluator& e = evaluator_for(state.thread_index());
-  static const auto controllers = random_controllers();
+  static const auto controllers = ite::bench::grid_controllers();
   std::size_t i = static_cast<std::size_t>(state.thread_index()) * 7;
   long steps = 0;
   for (auto _ : state) {
@@ -76,12 +60,14 @@ void BM_EvaluationRandom(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(steps) / static_cast<double>(state.iterations()),
                          benchmark::Counter::kAvgThreads);
 }
+
 BENCHMARK(BM_EvaluationRandom)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_EvaluationRandom)->Unit(benchmark::kMillisecond)->UseRealTime()->Threads(2);
 
 void BM_EvaluationReferenceThreads(benchmark::State& state) {
   BM_EvaluationReference(state);
 }
+
 BENCHMARK(BM_EvaluationReferenceThreads)->Unit(benchmark::kMillisecond)->UseRealTime()->Threads(2);
 
 void BM_PhysicsOnlyReferenceSteps(benchmark::State& state) {
@@ -89,7 +75,7 @@ void BM_PhysicsOnlyReferenceSteps(benchmark::State& state) {
   // (collision + dWorldStep) without controller, sensing, death checks or settling logic
   hx::HexapodEvaluator& e = evaluator_for(state.thread_index());
   const int steps = e.run(hx::reference_gait()).num_steps;
-  auto plant = ite::sim::ode::make_ode_plant(model(), ite::sim::WorldConfig{});
+  auto plant = ite::sim::ode::make_ode_plant(ite::bench::intact_hexapod(), ite::sim::WorldConfig{});
   (void)ite::sim::settle(*plant, hx::EvalConfig{}.initial_settle);
   plant->capture_initial_state();
   std::array<double, hx::kNumJoints> targets{};
@@ -106,6 +92,7 @@ void BM_PhysicsOnlyReferenceSteps(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
   state.counters["steps"] = steps;
 }
+
 BENCHMARK(BM_PhysicsOnlyReferenceSteps)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // BM_CpuSpinControl: bench/cpu_spin_control.hpp

@@ -15,6 +15,7 @@
 #include <benchmark/benchmark.h>
 
 #include "bench/cpu_spin_control.hpp"
+#include "bench/hexapod_inputs.hpp"
 #include "ite/robots/hexapod/evaluator.hpp"
 #include "ite/robots/hexapod/model.hpp"
 #include "ite/sim/mujoco/bare_loop.hpp"
@@ -25,24 +26,6 @@ namespace hx = ite::robots::hexapod;
 using ite::sim::Physics;
 
 namespace {
-
-const ite::sim::RobotModel& model() {
-  static const ite::sim::RobotModel m = hx::build_model(hx::HexapodParams{}, hx::Damage{});
-  return m;
-}
-
-std::vector<std::array<double, hx::kNumParams>> random_controllers() {
-  // the fixed sequence of hexapod_bench (a linear congruential generator on the 21-value grid)
-  std::vector<std::array<double, hx::kNumParams>> out(32);
-  std::uint64_t x = 20261212;
-  for (auto& p : out) {
-    for (double& v : p) {
-      x = x * 6364136223846793005ULL + 1442695040888963407ULL;
-      v = static_cast<double>((x >> 33) % 21) / 20.0;
-    }
-  }
-  return out;
-}
 
 const ite::sim::PlantFactory& factory(Physics physics) {
   // one factory per engine: the MuJoCo one shares its compiled model between the threads
@@ -60,14 +43,15 @@ hx::HexapodEvaluator& evaluator_for(Physics physics, int thread_index) {
       evaluators.at(physics == Physics::kOde ? 0 : 1).at(static_cast<std::size_t>(thread_index));
   if (!e) {
     e = std::make_unique<hx::HexapodEvaluator>(
-        model(), ite::sim::WorldConfig{}, hx::EvalConfig{}.for_physics(physics), factory(physics));
+        ite::bench::intact_hexapod(), ite::sim::WorldConfig{},
+        hx::EvalConfig{}.for_physics(physics), factory(physics));
   }
   return *e;
 }
 
 void run_evaluations(benchmark::State& state, Physics physics) {
   hx::HexapodEvaluator& e = evaluator_for(physics, state.thread_index());
-  static const auto controllers = random_controllers();
+  static const auto controllers = ite::bench::grid_controllers();
   std::size_t i = static_cast<std::size_t>(state.thread_index()) * 7;
   long steps = 0;
   for (auto _ : state) {
@@ -96,7 +80,7 @@ BENCHMARK(BM_EvaluationMujoco)->Unit(benchmark::kMillisecond)->UseRealTime()->Th
 
 void BM_MujocoBareStepLoop(benchmark::State& state) {
   // the MuJoCo steps of an average trial of the same controllers: plant steps x substeps
-  static const auto controllers = random_controllers();
+  static const auto controllers = ite::bench::grid_controllers();
   hx::HexapodEvaluator& e = evaluator_for(Physics::kMujoco, 0);
   long plant_steps = 0;
   for (const auto& c : controllers) {
@@ -107,7 +91,7 @@ void BM_MujocoBareStepLoop(benchmark::State& state) {
   const int steps =
       static_cast<int>(plant_steps / static_cast<long>(controllers.size())) * substeps;
   ite::sim::mujoco::BareStepLoop loop(ite::sim::mujoco::CompiledModel::from_xml(
-      ite::sim::mujoco::to_mjcf(model(), ite::sim::WorldConfig{}, config)));
+      ite::sim::mujoco::to_mjcf(ite::bench::intact_hexapod(), ite::sim::WorldConfig{}, config)));
   for (auto _ : state) {
     loop.reset();
     loop.step(steps);
