@@ -156,8 +156,10 @@ def test_library_robot_errors(hexapod_map):
         ite.run_adaptation(ite.Mboa(hexapod_map), robot, noise="loud")
     with pytest.raises(ValueError, match="noise is for a robot of the library"):
         ite.run_adaptation(ite.Mboa(hexapod_map), lambda x: 0.0, noise="paper")
-    # one trial at a time: max_trials caps the loop, and the trace says what was measured
-    result = ite.run_adaptation(ite.Mboa(hexapod_map), robot, max_trials=2, noise="none")
+    # one trial at a time: max_trials caps the loop (a stop value no gait reaches keeps M-BOA
+    # going, whatever the map), and the trace says what was measured
+    result = ite.run_adaptation(ite.Mboa(hexapod_map, stop_value=100.0), robot, max_trials=2,
+                                noise="none")
     assert result.num_trials == 2 and result.stop_reason == "max_trials"
     ev = robot.evaluate(result.trace.genome)
     np.testing.assert_array_equal(result.trace.measured, np.where(ev.valid, ev.fitness, 0.0))

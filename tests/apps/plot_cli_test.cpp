@@ -5,6 +5,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -18,6 +20,7 @@
 namespace {
 
 using testing::HasSubstr;
+using testing::Not;
 namespace fs = std::filesystem;
 
 using ite::test::CliRun;
@@ -114,8 +117,20 @@ TEST(PlotCliTest, MapFigureIsAPngOrSvgOfTheMap) {
 TEST(PlotCliTest, AdaptFiguresReplayTheTraceExactly) {
   const fs::path dir = scratch("adapt");
   const std::string trace = (dir / "trace.csv").string();
-  const CliRun a = run_cli("adapt --damage missing:3 --seed 3 --quiet --trace " + trace);
-  ASSERT_EQ(a.exit_code, 0) << a.err;
+  // the first of these damages under which M-BOA needs more than one trial with the shipped map
+  // (the edited trace below needs a second trial; how many a damage needs depends on the map)
+  std::string damage;
+  for (const char* d : {"missing:3", "unpowered:2", "missing:1 --damage missing:4", "missing:2"}) {
+    const CliRun a = run_cli("adapt --damage " + std::string(d) + " --seed 3 --quiet --trace " +
+                             trace);
+    ASSERT_EQ(a.exit_code, 0) << a.err;
+    const std::string written = read_file(trace);
+    if (std::count(written.begin(), written.end(), '\n') > 2) {  // the header and two trials
+      damage = d;
+      break;
+    }
+  }
+  ASSERT_FALSE(damage.empty()) << "no damage needed more than one trial";
   // the replay checks every trial's recorded prediction against M-BOA's: success means exact
   const CliRun r = run_cli("plot adapt " + trace + " --out " + (dir / "figs").string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -131,7 +146,7 @@ TEST(PlotCliTest, AdaptFiguresReplayTheTraceExactly) {
   std::string rest;
   std::getline(lines, first);
   std::getline(lines, rest, '\0');
-  ASSERT_FALSE(rest.empty()) << "missing:3 needs more than one trial";
+  ASSERT_FALSE(rest.empty()) << damage << " needs more than one trial";
   std::vector<std::string> fields;
   std::stringstream fs_first(first);
   for (std::string f; std::getline(fs_first, f, ',');) {
@@ -271,21 +286,56 @@ TEST(PlotCliTest, CompareTabulatesRunsAtEqualBudgets) {
   fs::remove_all(dir);
 }
 
-// a run from before the cpu_s column (the shipped map): against wall time, with a note
+// a copy of the shipped map whose stats.csv has no cpu_s column, as the runs before the column
+fs::path run_without_cpu_time(const fs::path& dir) {
+  const fs::path old = dir / "hexapod_duty";
+  fs::create_directories(old);
+  for (const auto& entry : fs::directory_iterator(kShippedMap)) {
+    if (entry.path().filename() != "stats.csv") {
+      fs::copy_file(entry.path(), old / entry.path().filename());
+    }
+  }
+  std::istringstream lines(read_file(fs::path(kShippedMap) / "stats.csv"));
+  std::ofstream out(old / "stats.csv");
+  std::ptrdiff_t cpu_column = -1;
+  for (std::string line; std::getline(lines, line);) {
+    std::vector<std::string> fields;
+    std::stringstream split(line);
+    for (std::string f; std::getline(split, f, ',');) {
+      fields.push_back(f);
+    }
+    if (cpu_column < 0) {
+      const auto at = std::find(fields.begin(), fields.end(), "cpu_s");
+      cpu_column = at == fields.end() ? static_cast<std::ptrdiff_t>(fields.size())
+                                      : at - fields.begin();
+    }
+    std::string kept;
+    for (std::size_t k = 0; k < fields.size(); ++k) {
+      if (static_cast<std::ptrdiff_t>(k) != cpu_column) {
+        kept += (kept.empty() ? "" : ",") + fields[k];
+      }
+    }
+    out << kept << '\n';
+  }
+  return old;
+}
+
+// a run from before the cpu_s column: against wall time, with a note
 TEST(PlotCliTest, CompareTakesRunsWithoutCpuTime) {
   constexpr double kHexapodQdScoreOffset = -1.0;
   constexpr double kTolerance = 1e-3;
   const fs::path dir = scratch("compare_old");
   const fs::path arm = arm_run(dir, "arm_s1", 1);
-  CliRun r = run_cli("plot compare " + kShippedMap + " --paper --out " +
-                     (dir / "old.png").string());
+  const std::string old = run_without_cpu_time(dir).string();
+  ASSERT_THAT(read_file(fs::path(old) / "stats.csv"), Not(HasSubstr("cpu_s")));
+  CliRun r = run_cli("plot compare " + old + " --paper --out " + (dir / "old.png").string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("hexapod_duty: no cpu_s column"));
   EXPECT_THAT(r.out, HasSubstr("wall-clock time"));
   expect_png(dir / "old.png", 1200, 700);
   const auto table = read_csv(dir / "old.csv");
   ASSERT_EQ(table.size(), 1U);
-  const auto last = read_csv(fs::path(kShippedMap) / "stats.csv").back();
+  const auto last = read_csv(fs::path(old) / "stats.csv").back();
   EXPECT_EQ(table[0].at("evaluations"), last.at("evaluations"));
   EXPECT_NEAR(std::stod(table[0].at("fitness_sum")),
               std::stod(last.at("qd_score")) + kHexapodQdScoreOffset * std::stod(last.at("elites")),
@@ -294,7 +344,7 @@ TEST(PlotCliTest, CompareTakesRunsWithoutCpuTime) {
   EXPECT_NEAR(std::stod(table[0].at("wall_h")), std::stod(last.at("elapsed_s")) / 3600.0,
               kTolerance);
   // beside a run with cpu_s, the old run is left out of the CPU-time row
-  r = run_cli("plot compare " + kShippedMap + " " + arm.string() + " --out " +
+  r = run_cli("plot compare " + old + " " + arm.string() + " --out " +
               (dir / "mixed.png").string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("not in the CPU-time row"));
