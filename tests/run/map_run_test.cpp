@@ -102,6 +102,27 @@ void run_straight(const fs::path& dir, const Robot& robot, int threads = 2) {
   ASSERT_TRUE(run.run(0, thread_pool_evaluate(robot, threads)));
 }
 
+TEST(MapRunTest, TheProgressRateLooksBackOverTheLastGenerations) {
+  const auto robot = small_arm();
+  const fs::path dir = fresh_dir("rate") / "run";
+  constexpr std::uint64_t kLonger = 100 * (kProgressRateWindow + 10);  // 100 per generation
+  std::vector<MapProgress> seen;
+  MapRun run = MapRun::create(dir, *robot, 1);
+  ASSERT_TRUE(run.run(kLonger, thread_pool_evaluate(*robot, 1),
+                      [&](const MapProgress& p) { seen.push_back(p); }));
+  ASSERT_EQ(seen.size(), kProgressRateWindow + 10);
+  for (std::size_t g = 0; g < seen.size(); ++g) {
+    // from the progress of kProgressRateWindow generations before (the run's start at first)
+    const bool whole = g < kProgressRateWindow;
+    const double w0 = whole ? 0.0 : seen[g - kProgressRateWindow].wall_s;
+    const double e0 = whole ? 0.0 : static_cast<double>(seen[g - kProgressRateWindow].evaluations);
+    const double rate = (static_cast<double>(seen[g].evaluations) - e0) / (seen[g].wall_s - w0);
+    EXPECT_DOUBLE_EQ(seen[g].evals_per_s, rate) << "generation " << g + 1;
+    EXPECT_DOUBLE_EQ(seen[g].eta_s, static_cast<double>(kLonger - seen[g].evaluations) / rate);
+  }
+  EXPECT_EQ(seen.back().eta_s, 0.0);
+}
+
 TEST(MapRunTest, ANewRunWritesTheConfigTheMapAndOneStatsRowPerGeneration) {
   const auto robot = small_arm();
   const fs::path dir = fresh_dir("new") / "run";  // created by the run

@@ -1,6 +1,7 @@
 #include "ite/run/map_run.hpp"
 
 #include <chrono>
+#include <deque>
 #include <fstream>
 #include <optional>
 #include <string_view>
@@ -242,7 +243,8 @@ bool MapRun::run(std::uint64_t budget,
   const double cpu_offset = r.last_cpu_s;
   const double cpu_start = process_cpu_s();
   const auto t0 = std::chrono::steady_clock::now();
-  const std::uint64_t start_evals = me.num_evaluations();
+  // (wall s, evaluations) after the last generations, for the progress rate
+  std::deque<std::pair<double, std::uint64_t>> recent{{0.0, me.num_evaluations()}};
   std::vector<qd::Evaluation> evaluations;
   while (me.num_evaluations() < budget) {
     // the state before this generation: what a checkpoint holds if the batch is interrupted
@@ -282,7 +284,12 @@ bool MapRun::run(std::uint64_t budget,
       p.generation = me.num_generations();
       p.stats = g.archive;
       p.wall_s = wall_s;
-      p.evals_per_s = static_cast<double>(me.num_evaluations() - start_evals) / wall_s;
+      recent.emplace_back(wall_s, me.num_evaluations());
+      if (recent.size() > kProgressRateWindow + 1) {
+        recent.pop_front();
+      }
+      p.evals_per_s = static_cast<double>(me.num_evaluations() - recent.front().second) /
+                      (wall_s - recent.front().first);
       p.eta_s = static_cast<double>(budget - me.num_evaluations()) / p.evals_per_s;
       p.checkpoint = checkpoint;
       progress(p);

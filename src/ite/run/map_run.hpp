@@ -7,6 +7,7 @@
 // How the evaluations are done (a thread pool, MPI ranks) is the caller's: `run` takes a
 // batch evaluator.
 #include <atomic>
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -34,6 +35,10 @@ using BatchEvaluate = std::function<void(const std::vector<std::vector<double>>&
 [[nodiscard]] BatchEvaluate thread_pool_evaluate(const Robot& robot, int threads,
                                                  const std::atomic<bool>* stop = nullptr);
 
+/// How many generations the progress rate looks back over: the rate and ETA follow the load of
+/// the last minutes rather than the whole run's average.
+inline constexpr std::size_t kProgressRateWindow = 20;
+
 /// Where a run is, after each generation (for a progress line).
 struct MapProgress {
   std::uint64_t evaluations{0};
@@ -41,8 +46,10 @@ struct MapProgress {
   std::uint64_t generation{0};
   qd::ArchiveStats stats{};   ///< coverage, best, QD score, ...
   double wall_s{0.0};         ///< since this process started the run
-  double evals_per_s{0.0};    ///< this process's rate
-  double eta_s{0.0};          ///< at this rate
+  /// this process's rate over its last kProgressRateWindow generations (over all of them
+  /// before it has run that many): evaluations / wall seconds
+  double evals_per_s{0.0};
+  double eta_s{0.0};          ///< the budget's remaining evaluations at this rate
   bool checkpoint{false};     ///< a checkpoint was written after this generation
 };
 using MapProgressFn = std::function<void(const MapProgress&)>;
