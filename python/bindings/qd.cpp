@@ -3,7 +3,6 @@
 
 #include <cmath>
 #include <cstdint>
-#include <functional>
 #include <initializer_list>
 #include <limits>
 #include <memory>
@@ -59,16 +58,6 @@ qd::SelectorConfig selector_of(const py::object& selector) {
   throw py::type_error("selector: expected 'uniform', 'curiosity' or an ite.Selector");
 }
 
-// The text the library's map header gives one emitter of these settings (the CLI's too).
-std::string spec_text(const std::string& type, const qd::SelectorConfig& selector,
-                      const std::function<void(qd::EmitterSpec&)>& settings) {
-  qd::EmitterSpec spec;
-  spec.type = type;
-  spec.selector = selector;
-  settings(spec);
-  return qd::describe_emitter_spec(spec);
-}
-
 class SampledSpec final : public EmitterSpec {
  public:
   explicit SampledSpec(qd::SampledEmitterConfig c) : c_(std::move(c)) { c_.validate(); }
@@ -76,7 +65,7 @@ class SampledSpec final : public EmitterSpec {
     return std::make_unique<qd::SampledEmitter>(c_);
   }
   [[nodiscard]] std::string describe() const override {
-    return spec_text("sampled", c_.selector, [&](qd::EmitterSpec& e) { e.sampled = c_; });
+    return qd::describe_emitter_spec({.type = "sampled", .sampled = c_, .selector = c_.selector});
   }
   [[nodiscard]] std::size_t genome_dim() const override { return c_.genome_dim; }
   [[nodiscard]] const qd::SampledEmitterConfig& config() const { return c_; }
@@ -92,7 +81,8 @@ class PolynomialSpec final : public EmitterSpec {
     return std::make_unique<qd::PolynomialMutationEmitter>(c_);
   }
   [[nodiscard]] std::string describe() const override {
-    return spec_text("polynomial", c_.selector, [&](qd::EmitterSpec& e) { e.polynomial = c_; });
+    return qd::describe_emitter_spec(
+        {.type = "polynomial", .polynomial = c_, .selector = c_.selector});
   }
   [[nodiscard]] std::size_t genome_dim() const override { return c_.genome_dim; }
   [[nodiscard]] const qd::PolynomialEmitterConfig& config() const { return c_; }
@@ -108,7 +98,7 @@ class IsoLineSpec final : public EmitterSpec {
     return std::make_unique<qd::IsoLineEmitter>(c_);
   }
   [[nodiscard]] std::string describe() const override {
-    return spec_text("iso_line", c_.selector, [&](qd::EmitterSpec& e) { e.iso_line = c_; });
+    return qd::describe_emitter_spec({.type = "iso_line", .iso_line = c_, .selector = c_.selector});
   }
   [[nodiscard]] std::size_t genome_dim() const override { return c_.genome_dim; }
   [[nodiscard]] const qd::IsoLineEmitterConfig& config() const { return c_; }
@@ -154,10 +144,8 @@ class CmaMeSpec final : public EmitterSpec {
     return std::make_unique<qd::MultiEmitter>(qd::MultiEmitterConfig{}, std::move(many));
   }
   [[nodiscard]] std::string describe() const override {
-    return spec_text("cma_me", qd::SelectorConfig{}, [&](qd::EmitterSpec& e) {
-      e.cma_me = c_;
-      e.num_emitters = num_emitters_;
-    });
+    return qd::describe_emitter_spec(
+        {.type = "cma_me", .cma_me = c_, .num_emitters = num_emitters_});
   }
   [[nodiscard]] std::size_t genome_dim() const override { return c_.genome_dim; }
   [[nodiscard]] const qd::CmaMeEmitterConfig& config() const { return c_; }
@@ -196,7 +184,7 @@ class MultiSpec final : public EmitterSpec {
     return std::make_unique<qd::MultiEmitter>(c_, std::move(kids));
   }
   [[nodiscard]] std::string describe() const override {
-std::vector<std::string> kids;
+    std::vector<std::string> kids;
     for (const auto& child : children_) {
       kids.push_back(child->describe());
     }

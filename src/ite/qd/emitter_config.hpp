@@ -106,7 +106,7 @@ void visit_fields(Archive& a, EmitterConfig& c) {
 /// The pieces of describe_emitter, for callers that assemble emitters one by one (the Python
 /// bindings), so that a map records the same text for the same settings however it was made.
 /// @returns one emitter's text; a cma_me spec with num_emitters = N > 1 ends in " x N" (0 counts
-///          as 1); a spec of type "multi" is not one emitter (ite::Error)
+///          as 1); a spec of type "multi" is not one emitter (std::invalid_argument)
 [[nodiscard]] std::string describe_emitter_spec(const EmitterSpec& spec);
 /// @returns a multi-emitter's text from its sharing and its children's texts, in order
 [[nodiscard]] std::string describe_multi_emitter(const MultiEmitterConfig& multi,
