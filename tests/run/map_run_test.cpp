@@ -234,6 +234,47 @@ TEST(MapRunTest, AStoppedRunContinuesInTheSameObjectAsIfResumed) {
   EXPECT_EQ(stats_without_timing(dir), stats_without_timing(straight));
 }
 
+TEST(MapRunTest, ExtendingTheBudgetFromAGenerationBoundaryEqualsTheLargerRun) {
+  // `ite map --evals 700` then `--resume --evals 1200` is the straight 1200 run: the first
+  // budget ends on a generation boundary (100 random + 6 batches of 100)
+  const auto robot = small_arm();
+  const fs::path straight = fresh_dir("extend_straight");
+  run_straight(straight, *robot);
+  const fs::path dir = fresh_dir("extend_aligned");
+  {
+    MapRun run = MapRun::create(dir, *robot, 2);
+    ASSERT_TRUE(run.run(700, thread_pool_evaluate(*robot, 2)));
+  }
+  {
+    MapRun run = MapRun::resume(dir, *robot);
+    EXPECT_EQ(run.evaluations(), 700U);
+    ASSERT_TRUE(run.run(0, thread_pool_evaluate(*robot, 1)));
+  }
+  EXPECT_EQ(read_file(dir / "map.1200.bin"), read_file(straight / "map.1200.bin"));
+  EXPECT_EQ(header_without_time(dir), header_without_time(straight));
+  EXPECT_EQ(stats_without_timing(dir), stats_without_timing(straight));
+
+  // a budget inside a generation cuts it short (750: a last batch of 50), and the extension
+  // goes on from there, one generation more than the straight run, to the same budget
+  const fs::path cut = fresh_dir("extend_cut");
+  {
+    MapRun run = MapRun::create(cut, *robot, 2);
+    ASSERT_TRUE(run.run(750, thread_pool_evaluate(*robot, 2)));
+  }
+  const std::vector<std::string> first = lines_of(read_file(cut / "stats.csv"));
+  ASSERT_EQ(first.size(), 1 + 8U);  // header, the random generation and 7 batches
+  EXPECT_TRUE(first.back().starts_with("8,750,50,")) << first.back();
+  {
+    MapRun run = MapRun::resume(cut, *robot);
+    ASSERT_TRUE(run.run(0, thread_pool_evaluate(*robot, 2)));
+  }
+  const std::vector<std::string> rows = lines_of(read_file(cut / "stats.csv"));
+  ASSERT_EQ(rows.size(), 1 + kGenerations + 1);
+  EXPECT_TRUE(rows[9].starts_with("9,850,100,")) << rows[9];
+  EXPECT_TRUE(rows.back().starts_with("13,1200,50,")) << rows.back();
+  EXPECT_EQ(io::read_map(cut).info.num_evaluations, 1200U);
+}
+
 TEST(MapRunTest, TheMapDoesNotDependOnTheNumberOfThreads) {
   const auto robot = small_arm();
   const fs::path one = fresh_dir("threads_1");
