@@ -76,16 +76,22 @@ def main(argv=None):
             print(f"  at {budget:>9,}: coverage {100 * min(1.0, c0 + c1 * x):.0f} %, fitness sum "
                   f"{math.exp(s0 + s1 * x):,.0f}, best {math.exp(b0 + b1 * x):.2f}")
 
-        def reach(a, b, target, log_target):
+        upto = h["evaluations"] <= hi
+
+        def reach(column, a, b, target, log_target):
+            # a goal the run has met is measured, not projected
+            met = np.nonzero(upto & (h[column] >= target))[0]
+            if len(met):
+                return f"reached at {int(h['evaluations'][met[0]]):,} (measured)"
             y = math.log(target) if log_target else target
             if b <= 0:
                 return "not on this curve"
             return f"{math.exp((y - a) / b):,.0f}"
 
         print(f"  evaluations to reach coverage {100 * goal_cov:.0f} %: "
-              f"{reach(c0, c1, goal_cov, False)}; fitness sum {goal_sum:,.0f}: "
-              f"{reach(s0, s1, goal_sum, True)}; best {goal_best:g}: "
-              f"{reach(b0, b1, goal_best, True)}")
+              f"{reach('coverage', c0, c1, goal_cov, False)}; fitness sum {goal_sum:,.0f}: "
+              f"{reach('fitness_sum', s0, s1, goal_sum, True)}; best {goal_best:g}: "
+              f"{reach('best', b0, b1, goal_best, True)}")
     return 0
 
 

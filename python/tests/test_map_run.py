@@ -212,6 +212,12 @@ def test_map_projection_recovers_exact_curves(tmp_path, capsys):
     assert cov_n == pytest.approx(1000 * math.exp((0.5 - 0.1) / 0.05), rel=1e-6)
     assert sum_n == pytest.approx((50000 / 2) ** (1 / 0.7), rel=1e-6)
     assert best_n == pytest.approx((3.0 / 0.1) ** (1 / 0.2), rel=1e-6)
+    # a goal the run has met is the first row that meets it, not a projection: coverage 20 %
+    # at n = 1000 e^2 = 7,389, so the row at 8,000; best 2.0 at n = 20^5 is still projected
+    assert proj.main([str(run), "--from", "1000", "--goal", "0.2", "2.0", "50000"]) == 0
+    out = capsys.readouterr().out
+    assert "coverage 20 %: reached at 8,000 (measured); fitness sum 50,000: " in out, out
+    assert numbers(r"best 2: ([\d,]+)") == [pytest.approx(20 ** 5, rel=1e-6)]
     # too few rows to fit: an error naming the run, no traceback
     assert proj.main([str(run), "--from", "99500"]) == 2
     assert "exact_s1: 1 stats rows between 99500" in capsys.readouterr().err
