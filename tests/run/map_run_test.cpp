@@ -96,10 +96,11 @@ std::unique_ptr<Robot> small_arm() {
   return robots::make_robot(spec);
 }
 
-/// creates a run in `dir` and runs it to its budget with `threads`
-void run_straight(const fs::path& dir, const Robot& robot, int threads = 2) {
+/// creates a run in `dir` and runs it with `threads` to `budget` (0: the robot's)
+void run_straight(const fs::path& dir, const Robot& robot, int threads = 2,
+                  std::uint64_t budget = 0) {
   MapRun run = MapRun::create(dir, robot, threads);
-  ASSERT_TRUE(run.run(0, thread_pool_evaluate(robot, threads)));
+  ASSERT_TRUE(run.run(budget, thread_pool_evaluate(robot, threads)));
 }
 
 TEST(MapRunTest, TheProgressRateLooksBackOverTheLastGenerations) {
@@ -241,10 +242,7 @@ TEST(MapRunTest, ExtendingTheBudgetFromAGenerationBoundaryEqualsTheLargerRun) {
   const fs::path straight = fresh_dir("extend_straight");
   run_straight(straight, *robot);
   const fs::path dir = fresh_dir("extend_aligned");
-  {
-    MapRun run = MapRun::create(dir, *robot, 2);
-    ASSERT_TRUE(run.run(700, thread_pool_evaluate(*robot, 2)));
-  }
+  run_straight(dir, *robot, 2, 700);
   {
     MapRun run = MapRun::resume(dir, *robot);
     EXPECT_EQ(run.evaluations(), 700U);
@@ -257,10 +255,7 @@ TEST(MapRunTest, ExtendingTheBudgetFromAGenerationBoundaryEqualsTheLargerRun) {
   // a budget inside a generation cuts it short (750: a last batch of 50), and the extension
   // goes on from there, one generation more than the straight run, to the same budget
   const fs::path cut = fresh_dir("extend_cut");
-  {
-    MapRun run = MapRun::create(cut, *robot, 2);
-    ASSERT_TRUE(run.run(750, thread_pool_evaluate(*robot, 2)));
-  }
+  run_straight(cut, *robot, 2, 750);
   const std::vector<std::string> first = lines_of(read_file(cut / "stats.csv"));
   ASSERT_EQ(first.size(), 1 + 8U);  // header, the random generation and 7 batches
   EXPECT_TRUE(first.back().starts_with("8,750,50,")) << first.back();
