@@ -13,6 +13,7 @@
 
 #include "bindings/common.hpp"
 #include "ite/core/error.hpp"
+#include "ite/qd/cma_mae_emitter.hpp"
 #include "ite/qd/cma_me_emitter.hpp"
 #include "ite/qd/emitter_config.hpp"
 #include "ite/qd/iso_line_emitter.hpp"
@@ -116,7 +117,11 @@ E choice_of(const char* option, const std::string& text, std::initializer_list<E
     if (text == qd::to_string(v)) {
       return v;
     }
-    expected += std::string(expected.empty() ? "" : " or ") + "'" + qd::to_string(v) + "'";
+    expected += std::string(expected.empty() ? "" : ", ") + "'" + qd::to_string(v) + "'";
+  }
+  const auto last = expected.rfind(", ");  // "'a', 'b' or 'c'"
+  if (last != std::string::npos) {
+    expected.replace(last, 2, " or ");
   }
   throw ConfigError("CmaMeEmitter: " + std::string(option) + " = '" + text + "', expected " +
                     expected);
@@ -134,14 +139,7 @@ class CmaMeSpec final : public EmitterSpec {
     }
   }
   [[nodiscard]] std::unique_ptr<qd::Emitter> make() const override {
-    if (num_emitters_ == 1) {
-      return std::make_unique<qd::CmaMeEmitter>(c_);
-    }
-    std::vector<std::unique_ptr<qd::Emitter>> many;
-    for (std::size_t k = 0; k < num_emitters_; ++k) {
-      many.push_back(std::make_unique<qd::CmaMeEmitter>(c_));
-    }
-    return std::make_unique<qd::MultiEmitter>(qd::MultiEmitterConfig{}, std::move(many));
+    return qd::make_cma_me_emitters(c_, num_emitters_);
   }
   [[nodiscard]] std::string describe() const override {
     return qd::describe_emitter_spec(
@@ -488,22 +486,30 @@ tournament.)")
   py::class_<CmaMeSpec, EmitterSpec, std::shared_ptr<CmaMeSpec>>(
       m, "CmaMeEmitter",
       "CMA-ME (Fontaine et al. 2020): ranker 'improvement' (the improvement emitter) or "
-      "'objective' (the optimizing emitter), restarting from a 'random' or the 'best' elite; "
-      "num_emitters > 1 runs that many sharing each batch (as ite map). lambda_=0: "
-      "4 + floor(3 ln n).")
+      "'objective' (the optimizing emitter) or 'threshold' (CMA-MAE: the num_emitters share "
+      "per-cell thresholds with learning_rate and threshold_min), restarting from a 'random' or "
+      "the 'best' elite; num_emitters > 1 runs that many sharing each batch (as ite map). "
+      "lambda_=0: 4 + floor(3 ln n).")
       .def(py::init([](std::size_t genome_dim, double sigma0, std::size_t lambda,
                        std::size_t max_resamples, std::size_t num_emitters,
-                       const std::string& ranker, const std::string& start) {
+                       const std::string& ranker, const std::string& start,
+                       double learning_rate, double threshold_min) {
              qd::CmaMeEmitterConfig c{genome_dim, sigma0, lambda, max_resamples};
              c.ranker = choice_of("ranker", ranker,
-                                  {qd::CmaMeRanker::kImprovement, qd::CmaMeRanker::kObjective});
+                                  {qd::CmaMeRanker::kImprovement, qd::CmaMeRanker::kObjective,
+                                   qd::CmaMeRanker::kThreshold});
              c.start = choice_of("start", start,
                                  {qd::CmaMeStart::kRandomElite, qd::CmaMeStart::kBestElite});
+             c.learning_rate = learning_rate;
+             c.threshold_min = threshold_min;
              return std::make_shared<CmaMeSpec>(c, num_emitters);
            }),
            py::arg("genome_dim") = 36, py::arg("sigma0") = 0.1, py::arg("lambda_") = 0,
            py::arg("max_resamples") = 10, py::arg("num_emitters") = 1,
-           py::arg("ranker") = "improvement", py::arg("start") = "random")
+           py::arg("ranker") = "improvement", py::arg("start") = "random",
+           py::arg("learning_rate") = 0.01, py::arg("threshold_min") = 0.0)
+      .def_property_readonly("learning_rate", [](const CmaMeSpec& s) { return s.config().learning_rate; })
+      .def_property_readonly("threshold_min", [](const CmaMeSpec& s) { return s.config().threshold_min; })
       .def_property_readonly("ranker", [](const CmaMeSpec& s) {
         return std::string(qd::to_string(s.config().ranker));
       })

@@ -27,6 +27,7 @@
 #include "ite/adapt/random_search.hpp"
 #include "ite/adapt/repertoire.hpp"
 #include "ite/io/map_io.hpp"
+#include "ite/qd/cma_mae_emitter.hpp"
 #include "ite/qd/cma_me_emitter.hpp"
 #include "ite/qd/cvt.hpp"
 #include "ite/qd/iso_line_emitter.hpp"
@@ -114,6 +115,13 @@ Setup setup(const std::string& name) {
     two.push_back(std::make_unique<qd::CmaMeEmitter>(cma));
     return {grid(), qd::InsertionRule::kElitist,
             std::make_unique<qd::MultiEmitter>(qd::MultiEmitterConfig{}, std::move(two))};
+  }
+  if (name == "cma_mae") {  // two CMA-MAE emitters sharing their thresholds
+    qd::CmaMeEmitterConfig mae = cma;
+    mae.ranker = qd::CmaMeRanker::kThreshold;
+    mae.learning_rate = 0.1;
+    mae.threshold_min = -1.0;
+    return {grid(), qd::InsertionRule::kElitist, std::make_unique<qd::CmaMaeEmitter>(mae, 2)};
   }
   if (name == "cma_opt") {  // the optimizing emitter from the best elite, beside iso_line
     qd::CmaMeEmitterConfig opt = cma;

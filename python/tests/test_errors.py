@@ -33,7 +33,7 @@ def test_config_errors_carry_the_cpp_message():
         ite.SampledEmitter(mutation_rate=1.5)
     with pytest.raises(ite.ConfigError, match="binning"):
         ite.Grid([3], [0], [1], binning="nearest")
-    with pytest.raises(ite.ConfigError, match="ranker = 'fitness', expected 'improvement' or"):
+    with pytest.raises(ite.ConfigError, match="ranker = 'fitness', expected 'improvement', 'objective' or 'threshold'"):
         ite.CmaMeEmitter(ranker="fitness")
     with pytest.raises(ite.ConfigError, match="start = 'first', expected 'random' or 'best'"):
         ite.CmaMeEmitter(start="first")

@@ -33,7 +33,7 @@ def test_ask_tell_equals_the_cpp_run(name, reference, tmp_path):
     assert cpp.info["generations"] == state["num_generations"]
 
 
-@pytest.mark.parametrize("name", ["cma_me", "cma_opt", "multi_bandit", "curiosity"])
+@pytest.mark.parametrize("name", ["cma_me", "cma_mae", "cma_opt", "multi_bandit", "curiosity"])
 def test_restore_continues_exactly(name):
     whole = toy.drive(toy.make(name, seed=3, batch=32), 1600)
     first = toy.drive(toy.make(name, seed=3, batch=32), 800)

@@ -50,6 +50,10 @@ def setup(name):
         return grid(), ite.IsoLineEmitter(genome_dim=g, selector="curiosity"), "elitist"
     if name == "cma_me":
         return grid(), ite.CmaMeEmitter(genome_dim=g, sigma0=0.2, num_emitters=2), "elitist"
+    if name == "cma_mae":
+        return grid(), ite.CmaMeEmitter(genome_dim=g, sigma0=0.2, num_emitters=2,
+                                        ranker="threshold", learning_rate=0.1,
+                                        threshold_min=-1.0), "elitist"
     if name == "cma_opt":
         opt = ite.CmaMeEmitter(genome_dim=g, sigma0=0.2, ranker="objective", start="best")
         return grid(), ite.MultiEmitter([iso, opt]), "elitist"
@@ -64,7 +68,7 @@ def setup(name):
     raise ValueError(name)
 
 
-SETUPS = ["sampled", "polynomial", "iso_line", "curiosity", "cma_me", "cma_opt", "multi_fixed",
+SETUPS = ["sampled", "polynomial", "iso_line", "curiosity", "cma_me", "cma_mae", "cma_opt", "multi_fixed",
           "multi_bandit"]
 
 

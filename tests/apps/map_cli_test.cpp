@@ -208,8 +208,11 @@ TEST(MapCliTest, EmitterConfigErrorsNameTheFileKeyAndExpectation) {
                                "'cma_me'"));
   r = run_with("[emitter]\ntype = \"cma_me\"\nranker = \"fitness\"\n");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_THAT(r.err, HasSubstr("emitter.ranker = 'fitness', expected 'improvement' or "
-                               "'objective'"));
+  EXPECT_THAT(r.err, HasSubstr("emitter.ranker = 'fitness', expected 'improvement', "
+                               "'objective' or 'threshold'"));
+  r = run_with("[emitter]\ntype = \"cma_me\"\nranker = \"threshold\"\nlearning_rate = 2\n");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("cma_me.learning_rate = 2, expected a number in [0, 1]"));
   r = run_with("[emitter]\ntype = \"multi\"\n[[emitter.children]]\ntype = \"cma_me\"\n"
                "start = 3\n");
   EXPECT_EQ(r.exit_code, 2);

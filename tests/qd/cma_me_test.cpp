@@ -2,6 +2,8 @@
 // scheduler, curiosity) that checkpoint and resume at every generation boundary.
 #include "ite/qd/cma_me_emitter.hpp"
 
+#include <algorithm>
+
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -14,6 +16,8 @@
 #include <gtest/gtest.h>
 
 #include "ite/core/error.hpp"
+#include "ite/qd/cma_mae_emitter.hpp"
+#include "ite/qd/emitter_config.hpp"
 #include "ite/qd/iso_line_emitter.hpp"
 #include "ite/qd/map_elites.hpp"
 #include "ite/qd/multi_emitter.hpp"
@@ -282,6 +286,175 @@ TEST(CmaMeEmitterTest, StateRoundTripsAndRejectsOtherEmitters) {
               ThrowsMessage<ConfigError>(HasSubstr("cma_me.sigma0 = -1")));
 }
 
+// ---------------------------------------------------------------- CMA-MAE
+
+TEST(CellThresholdsTest, AnnealsEachCellTowardsTheFitnessesThatPassIt) {
+  // t <- (1 - a) t + a f when f > t (Fontaine & Nikolaidis 2023, Alg. 1), values f - t
+  CellThresholds t(0.5, 0.0);
+  EXPECT_EQ(t.threshold(3), 0.0);
+  EXPECT_EQ(t.offer(3, 1.0), 1.0);
+  EXPECT_EQ(t.threshold(3), 0.5);
+  EXPECT_EQ(t.offer(3, 0.4), 0.4 - 0.5);  // below: no change
+  EXPECT_EQ(t.threshold(3), 0.5);
+  EXPECT_EQ(t.offer(3, 2.0), 1.5);
+  EXPECT_EQ(t.threshold(3), 1.25);
+  EXPECT_EQ(t.threshold(4), 0.0);  // other cells keep the minimum
+  EXPECT_EQ(t.offer(4, -1.0), -1.0);
+  EXPECT_EQ(t.size(), 1U);
+  // the limits: learning rate 1 keeps each cell's best fitness (CMA-ME's elitist archive), 0
+  // keeps the minimum (every value is f - threshold_min: a CMA-ES on the fitness)
+  CellThresholds elitist(1.0, -10.0);
+  CellThresholds frozen(0.0, -10.0);
+  double best = -10.0;
+  for (const double f : {-3.0, -5.0, -1.0, -2.0, 0.5, 0.25}) {
+    EXPECT_EQ(elitist.offer(7, f), f - best);
+    best = std::max(best, f);
+    EXPECT_EQ(elitist.threshold(7), best);
+    EXPECT_EQ(frozen.offer(7, f), f + 10.0);
+    EXPECT_EQ(frozen.threshold(7), -10.0);
+  }
+}
+
+TEST(CellThresholdsTest, StateIsExactAndBadInputIsRefused) {
+  CellThresholds t(0.01, -1.0);
+  (void)t.offer(12, 0.3);
+  (void)t.offer(2, 1.0 / 3.0);
+  (void)t.offer(12, 0.7);
+  CellThresholds copy(0.01, -1.0);
+  copy.restore_state(t.state());
+  EXPECT_EQ(copy.state(), t.state());
+  EXPECT_EQ(copy.threshold(12), t.threshold(12));  // bit for bit
+  EXPECT_EQ(copy.threshold(2), t.threshold(2));
+  const std::string before = copy.state();
+  EXPECT_THAT([&] { copy.restore_state("thresholds 1 2 5 1p+0"); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("the text ends")));
+  EXPECT_THAT([&] { copy.restore_state("thresholds 1 2 5 1p+0 5 1p-1"); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("cell 5 twice")));
+  EXPECT_THAT([&] { copy.restore_state("cma_me 1"); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("expected 'thresholds'")));
+  EXPECT_EQ(copy.state(), before);
+  EXPECT_THAT([] { (void)CellThresholds(1.5, 0.0); },
+              ThrowsMessage<ConfigError>(HasSubstr("cma_me.learning_rate = 1.5, expected a number in [0, 1]")));
+  EXPECT_THAT([] { (void)CellThresholds(0.1, HUGE_VAL); },
+              ThrowsMessage<ConfigError>(HasSubstr("cma_me.threshold_min = inf")));
+  EXPECT_THAT([&] { (void)t.offer(-1, 0.0); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("cell -1")));
+  EXPECT_THAT([&] { (void)t.offer(1, std::nan("")); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("expected finite")));
+}
+
+CmaMeEmitterConfig cma_mae_config(double learning_rate, double threshold_min = 0.0) {
+  CmaMeEmitterConfig c = cma_me_config(0.2);
+  c.ranker = CmaMeRanker::kThreshold;
+  c.learning_rate = learning_rate;
+  c.threshold_min = threshold_min;
+  return c;
+}
+
+TellInfo in_cell(std::int64_t cell, double fitness) {
+  TellInfo r = result(AddStatus::kNotAdded, fitness);  // the archive's verdict is not used
+  r.cell_index = cell;
+  return r;
+}
+
+TEST(CmaMaeEmitterTest, RanksByTheGainOverEachCellsThresholdInBatchOrder) {
+  const Archive archive = archive_with({{0.5, 0.5, 0.5, 0.5, 0.5, 0.5}});
+  CmaMaeEmitter group(cma_mae_config(0.5), 1);
+  Rng rng(5);
+  const auto offspring = group.ask(archive, rng, 8);
+  std::vector<TellInfo> results{
+      in_cell(1, 1.0),    // 0: value 1.0, t1 -> 0.5
+      in_cell(1, 0.8),    // 1: value 0.3, t1 -> 0.65
+      in_cell(2, 0.2),    // 2: value 0.2, t2 -> 0.1
+      invalid(9.0),       // 3: not ranked
+      in_cell(3, -0.5),   // 4: value -0.5
+      in_cell(1, 0.6),    // 5: value -0.05
+      in_cell(4, 0.25),   // 6: value 0.25, t4 -> 0.125
+      result(AddStatus::kNotAdded, 5.0),  // 7: ...
+  };
+  results[7].cell_index.reset();  // 7: no cell, not ranked
+  group.tell_results(offspring, results);
+  EXPECT_EQ(group.thresholds().threshold(1), 0.65);
+  EXPECT_EQ(group.thresholds().threshold(2), 0.1);
+  EXPECT_EQ(group.thresholds().threshold(3), 0.0);
+  EXPECT_EQ(group.thresholds().threshold(4), 0.125);
+  // parents: the best floor(8 / 2) = 4 by value, 0, 1, 6, 2, with the tutorial's weights
+  // w_i ~ ln(4.5) - ln(i); the mean moves to their weighted sum (c_m = 1)
+  const std::vector<std::size_t> parents{0, 1, 6, 2};
+  std::vector<double> w;
+  for (std::size_t i = 1; i <= 4; ++i) {
+    w.push_back(std::log(4.5) - std::log(static_cast<double>(i)));
+  }
+  double sum = 0.0;
+  for (double x : w) {
+    sum += x;
+  }
+  const CmaMeEmitter& emitter = group.emitter(0);
+  EXPECT_FALSE(emitter.restart_due());
+  for (std::size_t g = 0; g < kGenomeDim; ++g) {
+    double expected = 0.0;
+    for (std::size_t i = 0; i < 4; ++i) {
+      expected += w[i] / sum * offspring[parents[i]][g];
+    }
+    EXPECT_NEAR(emitter.cma_es().mean()[static_cast<Eigen::Index>(g)], expected, 1e-12);
+  }
+  // a batch in which no offspring passes its threshold: the CMA-ES still updates, then restarts
+  const auto next = group.ask(archive, rng, 8);
+  group.tell_results(next, std::vector<TellInfo>(8, in_cell(1, 0.6)));
+  EXPECT_EQ(emitter.cma_es().num_generations(), 2U);
+  EXPECT_TRUE(emitter.restart_due());
+}
+
+TEST(CmaMaeEmitterTest, ItsEmittersShareOneSetOfThresholdsWrittenOnce) {
+  const std::unique_ptr<Emitter> made = make_cma_me_emitters(cma_mae_config(0.01, -1.0), 3);
+  auto* group = dynamic_cast<CmaMaeEmitter*>(made.get());
+  ASSERT_NE(group, nullptr);
+  EXPECT_EQ(group->num_emitters(), 3U);
+  const Archive archive = archive_with({{0.5, 0.5, 0.5, 0.5, 0.5, 0.5}});
+  Rng rng(2);
+  const auto offspring = group->ask(archive, rng, 9);  // 3 each
+  std::vector<TellInfo> results;
+  for (std::size_t k = 0; k < 9; ++k) {
+    results.push_back(in_cell(static_cast<std::int64_t>(k % 2), 0.1 * static_cast<double>(k)));
+  }
+  group->tell_results(offspring, results);
+  // the three emitters' offspring, in batch order, moved the same two thresholds:
+  // cell 0 saw 0, 0.2, 0.4, 0.6, 0.8 and cell 1 saw 0.1, 0.3, 0.5, 0.7
+  double t0 = -1.0;
+  for (const double f : {0.0, 0.2, 0.4, 0.6, 0.8}) {
+    t0 = 0.99 * t0 + 0.01 * f;
+  }
+  double t1 = -1.0;
+  for (const double f : {0.1, 0.3, 0.5, 0.7}) {
+    t1 = 0.99 * t1 + 0.01 * f;
+  }
+  EXPECT_DOUBLE_EQ(group->thresholds().threshold(0), t0);
+  EXPECT_DOUBLE_EQ(group->thresholds().threshold(1), t1);
+  // the state holds the thresholds once and restores them with every CMA-ES
+  const std::string state = group->state();
+  const std::string thresholds = group->thresholds().state();
+  EXPECT_NE(state.find(thresholds), std::string::npos);
+  EXPECT_EQ(state.find(thresholds, state.find(thresholds) + 1), std::string::npos);
+  CmaMaeEmitter copy(cma_mae_config(0.01, -1.0), 3);
+  copy.restore_state(state);
+  EXPECT_EQ(copy.state(), state);
+  const std::string before = copy.state();
+  std::string bad = state;
+  bad.replace(bad.find("thresholds 1"), 12, "thresholds 2");
+  EXPECT_THAT([&] { copy.restore_state(bad); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("layout version 2")));
+  EXPECT_EQ(copy.state(), before);
+  // the header names the ranker's settings, and the ranker needs its group
+  EXPECT_EQ(describe_emitter_spec({.type = "cma_me", .cma_me = cma_mae_config(0.01, -1.0),
+                                   .num_emitters = 3}),
+            "cma_me(sigma0=0.2, lambda=8, ranker=threshold, learning_rate=0.01, "
+            "threshold_min=-1) x 3");
+  EXPECT_THAT([] { (void)CmaMeEmitter(cma_mae_config(0.01)); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("needs the thresholds")));
+  EXPECT_THAT([] { (void)CmaMeEmitter::rank({}, CmaMeRanker::kThreshold); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("thresholds of a group")));
+}
+
 // ---------------------------------------------------------------- MapElites with state
 
 using EmitterFactory = std::unique_ptr<Emitter> (*)();
@@ -313,6 +486,10 @@ std::unique_ptr<Emitter> make_optimizing_fixed() {
   return std::make_unique<MultiEmitter>(
       MultiEmitterConfig{.allocation = Allocation::kFixed, .shares = {2.0, 1.0, 1.0}},
       std::move(children));
+}
+
+std::unique_ptr<Emitter> make_cma_mae() {
+  return make_cma_me_emitters(cma_mae_config(0.05, -1.0), 2);
 }
 
 std::unique_ptr<Emitter> make_curious_sampled() {
@@ -353,13 +530,14 @@ TEST_P(ResumeTest, StateAndRestoreAtEveryGenerationEndWithTheUninterruptedMap) {
 }
 
 std::string emitter_name(const testing::TestParamInfo<EmitterFactory>& info) {
-  const std::vector<std::string> names{"CmaMe", "Bandit", "OptimizingFixed", "CuriousSampled"};
+  const std::vector<std::string> names{"CmaMe", "Bandit", "OptimizingFixed", "CuriousSampled",
+                                       "CmaMae"};
   return names.at(info.index);
 }
 
 INSTANTIATE_TEST_SUITE_P(AdaptiveEmitters, ResumeTest,
                          testing::Values(&make_cma_me, &make_bandit, &make_optimizing_fixed,
-                                         &make_curious_sampled),
+                                         &make_curious_sampled, &make_cma_mae),
                          emitter_name);
 
 TEST(CmaMeMapElitesTest, CmaMeImprovesTheToyMapsFitness) {
@@ -404,6 +582,27 @@ TEST(CmaMeMapElitesTest, AStatelessEmittersCheckpointRejectsAnotherEmittersState
   EXPECT_THAT([&] { me.restore_state(state); },
               ThrowsMessage<std::invalid_argument>(HasSubstr("has no state")));
   EXPECT_EQ(me.state(), before);
+}
+
+TEST(CmaMaeEmitterTest, OnTheToyMapItsThresholdsStayBelowTheElitesAndItClimbs) {
+  // elitist map: every threshold is a convex combination of the minimum and fitnesses the
+  // group offered to that cell, so at most the cell's elite
+  MapElitesConfig config = small_batches();
+  config.archive.insertion_rule = InsertionRule::kElitist;
+  MapElites me(config, toy_grid(), make_cma_me_emitters(cma_mae_config(0.1, -1.0), 3));
+  me.run(evaluate_batch, 20 + 24 * 150);
+  const auto* group = dynamic_cast<const CmaMaeEmitter*>(&me.emitter());
+  ASSERT_NE(group, nullptr);
+  EXPECT_GT(group->thresholds().size(), 40U);
+  std::size_t checked = 0;
+  me.archive().for_each_elite([&](const Elite& e) {
+    const std::int64_t cell = e.cell_index;
+    EXPECT_LE(group->thresholds().threshold(cell), e.fitness);
+    EXPECT_GE(group->thresholds().threshold(cell), -1.0);
+    ++checked;
+  });
+  EXPECT_EQ(checked, me.archive().num_elites());
+  EXPECT_GT(me.archive().stats().best_fitness, -0.01);  // a random genome's is about -0.25
 }
 
 }  // namespace

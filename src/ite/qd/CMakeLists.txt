@@ -1,6 +1,7 @@
 add_library(ite_qd
   archive.cpp
   cma_es.cpp
+  cma_mae_emitter.cpp
   cma_me_emitter.cpp
   cvt.cpp
   emitter.cpp

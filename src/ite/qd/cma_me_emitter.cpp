@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <utility>
 
 #include "ite/core/check.hpp"
 #include "ite/core/error.hpp"
 #include "ite/core/number.hpp"
+#include "ite/qd/cma_mae_emitter.hpp"
 #include "ite/qd/format.hpp"
 #include "ite/qd/state_text.hpp"
 
@@ -23,6 +25,7 @@ void CmaMeEmitterConfig::validate() const {
   if (lambda == 1) {
     throw ConfigError("cma_me.lambda = 1, expected 0 (the default 4 + floor(3 ln n)) or >= 2");
   }
+  (void)CellThresholds(learning_rate, threshold_min);  // checks both (used by kThreshold only)
 }
 
 CmaEsConfig CmaMeEmitterConfig::cma_es() const {
@@ -30,7 +33,15 @@ CmaEsConfig CmaMeEmitterConfig::cma_es() const {
 }
 
 const char* to_string(CmaMeRanker ranker) {
-  return ranker == CmaMeRanker::kObjective ? "objective" : "improvement";
+  switch (ranker) {
+    case CmaMeRanker::kObjective:
+      return "objective";
+    case CmaMeRanker::kThreshold:
+      return "threshold";
+    case CmaMeRanker::kImprovement:
+      break;
+  }
+  return "improvement";
 }
 
 const char* to_string(CmaMeStart start) {
@@ -44,6 +55,10 @@ std::string describe_cma_me_options(const CmaMeEmitterConfig& config) {
   }
   if (config.start != CmaMeEmitterConfig{}.start) {
     text += std::string(", start=") + to_string(config.start);
+  }
+  if (config.ranker == CmaMeRanker::kThreshold) {
+    text += ", learning_rate=" + format_number(config.learning_rate)
+            + ", threshold_min=" + format_number(config.threshold_min);
   }
   return text;
 }
@@ -63,11 +78,15 @@ const Elite& best_elite(const Archive& archive) {
 
 }  // namespace
 
-CmaMeEmitter::CmaMeEmitter(CmaMeEmitterConfig config)
+CmaMeEmitter::CmaMeEmitter(CmaMeEmitterConfig config, std::shared_ptr<CellThresholds> thresholds)
     : config_((config.validate(), config)),
       es_(config_.cma_es(), Eigen::VectorXd::Constant(static_cast<Eigen::Index>(
                                                            config_.genome_dim),
-                                                       0.5)) {}
+                                                       0.5)),
+      thresholds_(std::move(thresholds)) {
+  ITE_CHECK(config_.ranker != CmaMeRanker::kThreshold || thresholds_ != nullptr,
+            "CmaMeEmitter: ranker 'threshold' needs the thresholds of its group (CmaMaeEmitter)");
+}
 
 std::vector<double> CmaMeEmitter::random_genome(Rng& rng) const {
   std::vector<double> genome(config_.genome_dim);
@@ -111,6 +130,9 @@ std::vector<std::vector<double>> CmaMeEmitter::ask(const Archive& archive,
 
 std::vector<std::size_t> CmaMeEmitter::rank(std::span<const TellInfo> results,
                                             CmaMeRanker ranker) {
+  ITE_CHECK(ranker != CmaMeRanker::kThreshold,
+            "CmaMeEmitter::rank: ranker 'threshold' ranks against the thresholds of a group "
+            "(CmaMaeEmitter), not the results alone");
   if (ranker == CmaMeRanker::kObjective) {
     std::vector<std::size_t> valid;
     for (std::size_t k = 0; k < results.size(); ++k) {
@@ -156,7 +178,25 @@ void CmaMeEmitter::tell_results(const std::vector<std::vector<double>>& genomes,
     return;  // not this emitter's batch (random initialisation)
   }
   pending_.reset();
-  const std::vector<std::size_t> order = rank(results, config_.ranker);
+  bool passed = true;  // kThreshold: some offspring passed its cell's threshold
+  std::vector<std::size_t> order;
+  if (config_.ranker == CmaMeRanker::kThreshold) {
+    std::vector<double> value(results.size());
+    passed = false;
+    for (std::size_t k = 0; k < results.size(); ++k) {
+      const TellInfo& r = results[k];
+      if (r.valid && r.cell_index && std::isfinite(r.fitness)) {
+        value[k] = thresholds_->offer(*r.cell_index, r.fitness);  // batch order
+        passed = passed || value[k] > 0.0;
+        order.push_back(k);
+      }
+    }
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return value[a] > value[b]; });
+    order.resize(std::min(order.size(), std::max<std::size_t>(1, results.size() / 2)));
+  } else {
+    order = rank(results, config_.ranker);
+  }
   if (order.empty()) {
     restart_due_ = true;
     return;
@@ -172,7 +212,7 @@ void CmaMeEmitter::tell_results(const std::vector<std::vector<double>>& genomes,
     }
   }
   es_.tell(parents, values);
-  if (es_.stop_reason()) {
+  if (!passed || es_.stop_reason()) {
     restart_due_ = true;
   }
 }

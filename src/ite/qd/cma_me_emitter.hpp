@@ -2,6 +2,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -20,6 +21,10 @@ enum class CmaMeRanker {
   /// CMA-ME's optimizing emitter: the best floor(n / 2) of the n offspring by fitness alone
   /// (a plain CMA-ES on the fitness; every offspring is still offered to the archive)
   kObjective,
+  /// CMA-MAE's annealed improvement (Fontaine & Nikolaidis 2023): the best floor(n / 2) of the
+  /// n offspring by f - t_e, t_e the threshold of the offspring's cell in the `CellThresholds`
+  /// the emitter shares with its group (`CmaMaeEmitter`), which each offering raises
+  kThreshold,
 };
 
 /// Where `CmaMeEmitter` (re)starts its CMA-ES.
@@ -28,7 +33,9 @@ enum class CmaMeStart {
   kBestElite,    ///< the elite of highest fitness (the first such cell in index order)
 };
 
-/// @returns "improvement" or "objective" (the names of map configs, headers and Python)
+class CellThresholds;
+
+/// @returns "improvement", "objective" or "threshold" (the names of map configs, headers and Python)
 [[nodiscard]] const char* to_string(CmaMeRanker ranker);
 
 /// @returns "random" or "best"
@@ -47,6 +54,11 @@ struct CmaMeEmitterConfig {
   std::size_t max_resamples{10};
   CmaMeRanker ranker{CmaMeRanker::kImprovement};  ///< parents: see `CmaMeRanker`
   CmaMeStart start{CmaMeStart::kRandomElite};     ///< the mean at each (re)start
+  /// kThreshold: CMA-MAE's archive learning rate alpha in [0, 1] (0: the thresholds stay at
+  /// threshold_min, a CMA-ES on the fitness; 1: a threshold is its cell's best fitness)
+  double learning_rate{0.01};
+  /// kThreshold: the threshold of a cell no offspring has entered yet (finite)
+  double threshold_min{0.0};
 
   /// @throws ite::ConfigError naming the field, its value and the expectation
   void validate() const;
@@ -57,7 +69,8 @@ struct CmaMeEmitterConfig {
 
 /// @returns ", ranker=objective", ", start=best", both, or "" (the defaults): the non-default
 ///          options, for the emitter descriptions of map headers ("cma_me(sigma0=0.1, lambda=14,
-///          ranker=objective, start=best)")
+///          ranker=objective, start=best)"); with ranker=threshold also the learning rate and
+///          the minimum threshold (", ranker=threshold, learning_rate=0.01, threshold_min=0")
 [[nodiscard]] std::string describe_cma_me_options(const CmaMeEmitterConfig& config);
 
 /// The emitters of CMA-ME (Fontaine, Togelius, Nikolaidis & Hoover 2020, "Covariance Matrix
@@ -83,12 +96,21 @@ struct CmaMeEmitterConfig {
 /// - Bounds: each offspring is drawn from the CMA-ES; while it has a gene outside [0, 1] it is
 ///   drawn again, up to `max_resamples` times; the last draw is then clipped to [0, 1]. The
 ///   clipped genome (the one evaluated) is what the CMA-ES is told. Genes stay continuous.
+/// - Ranking by threshold (CMA-MAE): each valid offspring with a cell, in batch order, is
+///   offered to the shared `CellThresholds` (its value f - t_e, then t_e rises when f > t_e);
+///   the best max(1, floor(n / 2)) by that value are the parents. It restarts, beside the
+///   CMA-ES's own criteria, after a batch in which no offspring passed its threshold.
 ///
-/// State (`state()`): the CMA-ES's whole state, the restart flag and the restart count.
+/// State (`state()`): the CMA-ES's whole state, the restart flag and the restart count (not
+/// the shared thresholds: their owner, `CmaMaeEmitter`, keeps them).
 class CmaMeEmitter final : public Emitter {
  public:
-  /// @throws ite::ConfigError when the config is invalid
-  explicit CmaMeEmitter(CmaMeEmitterConfig config);
+  /// @param thresholds the thresholds the ranker kThreshold reads and raises (shared with the
+  ///        other emitters of a `CmaMaeEmitter`); required by kThreshold, unused otherwise
+  /// @throws ite::ConfigError when the config is invalid; std::invalid_argument when kThreshold
+  ///         has no thresholds
+  explicit CmaMeEmitter(CmaMeEmitterConfig config,
+                        std::shared_ptr<CellThresholds> thresholds = nullptr);
 
   [[nodiscard]] const CmaMeEmitterConfig& config() const { return config_; }
 
@@ -119,13 +141,15 @@ class CmaMeEmitter final : public Emitter {
   /// @returns true when the next ask restarts from a random elite
   [[nodiscard]] bool restart_due() const { return restart_due_; }
 
-  /// @returns the indices of the offspring that become parents, best first (the ranking above)
+  /// @returns the indices of the offspring that become parents, best first (the ranking above;
+  ///          not for kThreshold, which needs the thresholds: std::invalid_argument)
   [[nodiscard]] static std::vector<std::size_t> rank(
       std::span<const TellInfo> results, CmaMeRanker ranker = CmaMeRanker::kImprovement);
 
  private:
   CmaMeEmitterConfig config_;
   CmaEs es_;
+  std::shared_ptr<CellThresholds> thresholds_;
   bool restart_due_{true};
   std::uint64_t num_restarts_{0};
   std::optional<std::size_t> pending_;  // offspring of the last ask, until told

@@ -60,15 +60,7 @@ std::unique_ptr<Emitter> make_single(EmitterSpec e, std::size_t genome_dim,
     return std::make_unique<IsoLineEmitter>(e.iso_line);
   }
   if (e.type == "cma_me") {
-    const std::size_t n = cma_me_count(e, batch_size, top_level);
-    if (n == 1) {
-      return std::make_unique<CmaMeEmitter>(e.cma_me);
-    }
-    std::vector<std::unique_ptr<Emitter>> many;
-    for (std::size_t k = 0; k < n; ++k) {
-      many.push_back(std::make_unique<CmaMeEmitter>(e.cma_me));
-    }
-    return std::make_unique<MultiEmitter>(MultiEmitterConfig{}, std::move(many));
+    return make_cma_me_emitters(e.cma_me, cma_me_count(e, batch_size, top_level));
   }
   return std::make_unique<SampledEmitter>(e.sampled);
 }

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "ite/qd/cma_mae_emitter.hpp"
 #include "ite/qd/cma_me_emitter.hpp"
 #include "ite/qd/emitter.hpp"
 #include "ite/qd/iso_line_emitter.hpp"
@@ -69,7 +70,10 @@ void visit_fields(Archive& a, EmitterSpec& s) {
   a.field("max_resamples", s.cma_me.max_resamples);
   a.choice("ranker", s.cma_me.ranker,
            {{to_string(CmaMeRanker::kImprovement), CmaMeRanker::kImprovement},
-            {to_string(CmaMeRanker::kObjective), CmaMeRanker::kObjective}});
+            {to_string(CmaMeRanker::kObjective), CmaMeRanker::kObjective},
+            {to_string(CmaMeRanker::kThreshold), CmaMeRanker::kThreshold}});
+  a.field("learning_rate", s.cma_me.learning_rate);
+  a.field("threshold_min", s.cma_me.threshold_min);
   a.choice("start", s.cma_me.start,
            {{to_string(CmaMeStart::kRandomElite), CmaMeStart::kRandomElite},
             {to_string(CmaMeStart::kBestElite), CmaMeStart::kBestElite}});
